@@ -1,0 +1,23 @@
+// Numbers at the file boundary. Text written here round-trips exactly (shortest representation that
+// reads back to the same double), so a time printed by postproc can be matched against the frames again;
+// text read here must be a whole number token, so "1.5x" is an error rather than 1.5.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace polydem {
+
+std::string shortest_text(double value);
+// printf's %.*g: for people, not for reading back.
+std::string significant_text(double value, int digits);
+
+// Leading and trailing blanks are allowed; anything else that is not part of the number is not.
+std::optional<double> parse_double(std::string_view text);
+std::optional<std::int64_t> parse_int64(std::string_view text);
+
+std::string_view trim_blanks(std::string_view text);
+
+}  // namespace polydem

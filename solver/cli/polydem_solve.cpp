@@ -1,0 +1,137 @@
+// polydem-solve: the command-line front of the engine. Parses options, loads the scene, runs it and
+// reports; all the work is in the library.
+#include <unistd.h>
+
+#include <boost/program_options.hpp>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "polydem/error.hpp"
+#include "polydem/run.hpp"
+#include "polydem/scene_loader.hpp"
+#include "polydem/solver.hpp"
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kExitInput = 2;
+constexpr int kExitSimulation = 3;
+
+const char* kUsage = R"(Usage: polydem-solve SCENE.cfg [options]
+
+Runs a DEM simulation of the scene and writes a run directory:
+  particles_NNNNNN.vtu, walls_NNNNNN.vtu   one pair per frame (open run.pvd in ParaView)
+  mass.csv                                  mass in the hopper over time
+  run.json                                  resolved scene, threads, wall time, state hash, profile
+
+Example:
+  polydem-solve hoppers/design1.cfg --out runs/design1 --threads 2
+  polydem-solve hoppers/design1.cfg --set particles.friction=0.4 --set time.end_time=2 --out runs/mu04
+
+Exit codes: 0 success, 2 bad input (nothing written), 3 the simulation became unstable (frames so far kept).
+
+Options)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  po::options_description visible(kUsage);
+  visible.add_options()("help,h", "show this help")("out,o", po::value<std::string>(),
+                                                    "output directory (default: runs/<scene name>)")(
+      "threads,t", po::value<int>()->default_value(0), "worker threads; 0 = all cores")(
+      "set,s", po::value<std::vector<std::string>>()->composing(),
+      "override a scene key, section.key=value (repeatable)")(
+      "end-time", po::value<double>(), "override time.end_time, s")("frame-interval", po::value<double>(),
+                                                                    "override output.frame_interval, s")(
+      "overwrite", "replace an earlier run in the output directory")(
+      "quiet,q", "no progress line and no summary, errors only")(
+      "list-keys", "print every scene key with its default, unit and meaning")(
+      "list-keys-markdown", "the same as a Markdown table");
+  po::options_description hidden;
+  hidden.add_options()("scene", po::value<std::string>());
+  po::options_description all;
+  all.add(visible).add(hidden);
+  po::positional_options_description positional;
+  positional.add("scene", 1);
+
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    std::cerr << "polydem-solve: " << e.what() << " (see --help)\n";
+    return kExitInput;
+  }
+  if (vm.count("help")) {
+    std::cout << visible << "\n";
+    return 0;
+  }
+  if (vm.count("list-keys") || vm.count("list-keys-markdown")) {
+    polydem::print_scene_keys(std::cout, vm.count("list-keys-markdown") > 0);
+    return 0;
+  }
+  if (!vm.count("scene")) {
+    std::cerr << "polydem-solve: no scene file given (see --help)\n";
+    return kExitInput;
+  }
+  const std::string scene_path = vm["scene"].as<std::string>();
+  const bool quiet = vm.count("quiet") > 0;
+  std::vector<std::string> overrides;
+  if (vm.count("set")) overrides = vm["set"].as<std::vector<std::string>>();
+  if (vm.count("end-time"))
+    overrides.push_back("time.end_time=" + std::to_string(vm["end-time"].as<double>()));
+  if (vm.count("frame-interval")) {
+    std::ostringstream v;
+    v.precision(17);
+    v << vm["frame-interval"].as<double>();
+    overrides.push_back("output.frame_interval=" + v.str());
+  }
+  std::ostringstream command_line;
+  for (int i = 0; i < argc; ++i) command_line << (i ? " " : "") << argv[i];
+
+  polydem::RunOptions options;
+  options.output_directory = vm.count("out") ? fs::path(vm["out"].as<std::string>())
+                                             : fs::path("runs") / fs::path(scene_path).stem();
+  options.overwrite = vm.count("overwrite") > 0;
+  options.progress = !quiet && isatty(STDERR_FILENO);
+  options.command_line = command_line.str();
+
+  try {
+    polydem::Scene scene = polydem::load_scene(scene_path, overrides);
+    const std::size_t bodies = scene.bodies.size();
+    polydem::Solver solver(std::move(scene), vm["threads"].as<int>());
+    polydem::prepare_output_directory(options.output_directory, options.overwrite);
+    if (!quiet) {
+      std::cerr << "polydem-solve: " << scene_path << ": " << bodies
+                << " bodies, dt = " << solver.scene().time_step << " s ("
+                << solver.shortest_contact_time() / solver.scene().time_step
+                << " steps per contact), end time " << solver.scene().end_time << " s, " << solver.threads()
+                << " threads -> " << options.output_directory.string() << "\n";
+    }
+    const polydem::RunSummary s = polydem::run(solver, options, std::cerr);
+    if (!quiet) {
+      const polydem::HopperMass& m = s.final_mass;
+      std::cerr << "polydem-solve: " << s.steps << " steps in " << s.wall_seconds << " s ("
+                << s.body_steps / s.wall_seconds << " particle-steps/s), " << s.frames << " frames\n"
+                << "  mass in hopper " << polydem::ng_to_kg(m.in_hopper_ng) << " kg, discharged "
+                << polydem::ng_to_kg(m.discharged_ng) << " kg (" << m.bodies_discharged << " bodies)\n"
+                << "  stage profile:\n"
+                << solver.profile().table();
+      std::cout << "state hash " << polydem::hash_hex(s.state_hash) << "\n";
+    }
+  } catch (const polydem::InputError& e) {
+    std::cerr << "polydem-solve: error: " << e.what() << "\n";
+    return kExitInput;
+  } catch (const polydem::SimulationError& e) {
+    std::cerr << "polydem-solve: simulation stopped: " << e.what() << "\n"
+              << "  frames written so far are kept in " << options.output_directory.string() << "\n";
+    return kExitSimulation;
+  } catch (const std::exception& e) {
+    std::cerr << "polydem-solve: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,192 @@
+#include "polydem/broad_phase.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "polydem/geometry.hpp"
+
+namespace polydem {
+
+BroadPhase::BroadPhase(const Scene& scene) : skin_(scene.skin) {
+  domain_lo_ = Vec3::Constant(std::numeric_limits<double>::infinity());
+  domain_hi_ = -domain_lo_;
+  for (const Wall& w : scene.walls) {
+    for (const Vec3& v : w.vertices) {
+      domain_lo_ = domain_lo_.cwiseMin(v).cwiseMin(v + w.motion.displacement);
+      domain_hi_ = domain_hi_.cwiseMax(v).cwiseMax(v + w.motion.displacement);
+    }
+  }
+  for (const BodyInit& b : scene.bodies) {
+    domain_lo_ = domain_lo_.cwiseMin(b.position);
+    domain_hi_ = domain_hi_.cwiseMax(b.position);
+  }
+  if (!domain_lo_.allFinite()) domain_lo_ = domain_hi_ = Vec3::Zero();
+}
+
+bool BroadPhase::needs_rebuild(const World& world) const {
+  if (!valid_) return true;
+  const double limit_sq = 0.25 * skin_ * skin_;
+  for (std::size_t w = 0; w < world.wall_offset.size(); ++w) {
+    if ((world.wall_offset[w] - reference_wall_offset_[w]).squaredNorm() > limit_sq) return true;
+  }
+  const std::size_t n = world.body_count();
+  for (std::size_t i = 0; i < n; ++i) {
+    if ((world.position[i] - reference_position_[i]).squaredNorm() > limit_sq) return true;
+  }
+  return false;
+}
+
+void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Parallelism& parallel) {
+  const std::size_t n = world.body_count();
+  double max_radius = 0.0;
+  for (double r : world.radius) max_radius = std::max(max_radius, r);
+  const double cell = std::max(2.0 * max_radius + skin_, 1e-6);
+
+  // Cell grid over the domain; bodies outside it (falling out of the orifice) go to the border cells.
+  const Vec3 extent = domain_hi_ - domain_lo_;
+  int dims[3];
+  for (int k = 0; k < 3; ++k) dims[k] = std::clamp(static_cast<int>(extent[k] / cell) + 1, 1, 1024);
+  const std::size_t cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+  auto cell_coord = [&](const Vec3& p, int k) {
+    return std::clamp(static_cast<int>(std::floor((p[k] - domain_lo_[k]) / cell)), 0, dims[k] - 1);
+  };
+  body_cell_.resize(n);
+  cell_start_.assign(cells + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& p = world.position[i];
+    const std::size_t c =
+        (static_cast<std::size_t>(cell_coord(p, 2)) * dims[1] + cell_coord(p, 1)) * dims[0] +
+        cell_coord(p, 0);
+    body_cell_[i] = static_cast<std::uint32_t>(c);
+    ++cell_start_[c + 1];
+  }
+  for (std::size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_bodies_.resize(n);
+  {
+    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) cell_bodies_[fill[body_cell_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+
+  // Visits the partners j > i of body i within reach, in increasing j.
+  auto for_each_partner = [&](std::size_t i, auto&& emit) {
+    const std::uint32_t c = body_cell_[i];
+    const int cx = c % dims[0], cy = (c / dims[0]) % dims[1], cz = c / (dims[0] * dims[1]);
+    thread_local std::vector<std::uint32_t> found;
+    found.clear();
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int z = cz + dz;
+      if (z < 0 || z >= dims[2]) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int y = cy + dy;
+        if (y < 0 || y >= dims[1]) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = cx + dx;
+          if (x < 0 || x >= dims[0]) continue;
+          const std::size_t nc = (static_cast<std::size_t>(z) * dims[1] + y) * dims[0] + x;
+          for (std::uint32_t k = cell_start_[nc]; k < cell_start_[nc + 1]; ++k) {
+            const std::uint32_t j = cell_bodies_[k];
+            if (j <= i) continue;
+            const double reach = world.radius[i] + world.radius[j] + skin_;
+            if ((world.position[j] - world.position[i]).squaredNorm() < reach * reach) found.push_back(j);
+          }
+        }
+      }
+    }
+    std::sort(found.begin(), found.end());
+    for (std::uint32_t j : found) emit(j);
+  };
+
+  counts_.assign(n + 1, 0);
+  parallel.parallel_for(n, 64, [&](std::size_t i) {
+    std::uint32_t count = 0;
+    for_each_partner(i, [&](std::uint32_t) { ++count; });
+    counts_[i + 1] = count;
+  });
+  for (std::size_t i = 0; i < n; ++i) counts_[i + 1] += counts_[i];
+  SpherePairs pairs;
+  const std::size_t pair_count = counts_[n];
+  pairs.a.resize(pair_count);
+  pairs.b.resize(pair_count);
+  pairs.spring.assign(pair_count, Vec3::Zero());
+  parallel.parallel_for(n, 64, [&](std::size_t i) {
+    std::uint32_t at = counts_[i];
+    for_each_partner(i, [&](std::uint32_t j) {
+      pairs.a[at] = static_cast<std::uint32_t>(i);
+      pairs.b[at] = j;
+      ++at;
+    });
+  });
+
+  // Carry the springs of persisting pairs over: both lists are sorted by (a, b).
+  const SpherePairs& old = world.sphere_pairs;
+  for (std::size_t p = 0, q = 0; p < old.size() && q < pair_count;) {
+    const auto old_key = std::make_pair(old.a[p], old.b[p]);
+    const auto new_key = std::make_pair(pairs.a[q], pairs.b[q]);
+    if (old_key < new_key) {
+      ++p;
+    } else if (new_key < old_key) {
+      ++q;
+    } else {
+      pairs.spring[q++] = old.spring[p++];
+    }
+  }
+  world.sphere_pairs = std::move(pairs);
+
+  // Body -> pair references, in pair order.
+  const SpherePairs& sp = world.sphere_pairs;
+  lists_.pair_offset.assign(n + 1, 0);
+  for (std::size_t p = 0; p < pair_count; ++p) {
+    ++lists_.pair_offset[sp.a[p] + 1];
+    ++lists_.pair_offset[sp.b[p] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) lists_.pair_offset[i + 1] += lists_.pair_offset[i];
+  lists_.pair_refs.resize(2 * pair_count);
+  {
+    std::vector<std::uint32_t> fill(lists_.pair_offset.begin(), lists_.pair_offset.end() - 1);
+    for (std::size_t p = 0; p < pair_count; ++p) {
+      lists_.pair_refs[fill[sp.a[p]]++] = static_cast<std::uint32_t>(2 * p);
+      lists_.pair_refs[fill[sp.b[p]]++] = static_cast<std::uint32_t>(2 * p + 1);
+    }
+  }
+
+  // Wall triangles within reach of each body, at the walls' current pose.
+  auto for_each_triangle = [&](std::size_t i, auto&& emit) {
+    const Vec3& p = world.position[i];
+    const double reach = world.radius[i] + skin_;
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      const Wall& wall = walls[w];
+      const Vec3 local = p - world.wall_offset[w];
+      for (std::size_t t = 0; t < wall.triangles.size(); ++t) {
+        const auto& tri = wall.triangles[t];
+        const Vec3& a = wall.vertices[tri[0]];
+        const Vec3& b = wall.vertices[tri[1]];
+        const Vec3& c = wall.vertices[tri[2]];
+        const Vec3 lo = a.cwiseMin(b).cwiseMin(c).array() - reach;
+        const Vec3 hi = a.cwiseMax(b).cwiseMax(c).array() + reach;
+        if ((local.array() < lo.array()).any() || (local.array() > hi.array()).any()) continue;
+        if ((closest_point_on_triangle(local, a, b, c).point - local).squaredNorm() < reach * reach)
+          emit(WallTriangleRef{static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(t)});
+      }
+    }
+  };
+  counts_.assign(n + 1, 0);
+  parallel.parallel_for(n, 64, [&](std::size_t i) {
+    std::uint32_t count = 0;
+    for_each_triangle(i, [&](WallTriangleRef) { ++count; });
+    counts_[i + 1] = count;
+  });
+  for (std::size_t i = 0; i < n; ++i) counts_[i + 1] += counts_[i];
+  lists_.wall_offset = counts_;
+  lists_.wall_refs.resize(counts_[n]);
+  parallel.parallel_for(n, 64, [&](std::size_t i) {
+    std::uint32_t at = counts_[i];
+    for_each_triangle(i, [&](WallTriangleRef ref) { lists_.wall_refs[at++] = ref; });
+  });
+
+  reference_position_ = world.position;
+  reference_wall_offset_ = world.wall_offset;
+  valid_ = true;
+}
+
+}  // namespace polydem

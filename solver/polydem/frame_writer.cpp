@@ -1,0 +1,187 @@
+#include "polydem/frame_writer.hpp"
+
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkIntArray.h>
+#include <vtkLongLongArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLUnstructuredGridWriter.h>
+
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "polydem/atomic_file.hpp"
+#include "polydem/output_contract.hpp"
+
+namespace polydem {
+
+namespace {
+
+namespace c = contract;
+
+vtkNew<vtkDoubleArray> scalar_array(std::string_view name, std::size_t n) {
+  vtkNew<vtkDoubleArray> a;
+  a->SetName(std::string(name).c_str());
+  a->SetNumberOfComponents(1);
+  a->SetNumberOfTuples(static_cast<vtkIdType>(n));
+  return a;
+}
+
+vtkNew<vtkDoubleArray> vector_array(std::string_view name, std::size_t n) {
+  vtkNew<vtkDoubleArray> a;
+  a->SetName(std::string(name).c_str());
+  a->SetNumberOfComponents(3);
+  a->SetNumberOfTuples(static_cast<vtkIdType>(n));
+  return a;
+}
+
+void add_field(vtkFieldData* fd, std::string_view name, double value) {
+  vtkNew<vtkDoubleArray> a;
+  a->SetName(std::string(name).c_str());
+  a->SetNumberOfTuples(1);
+  a->SetValue(0, value);
+  fd->AddArray(a);
+}
+
+void write_grid(const std::filesystem::path& path, vtkUnstructuredGrid* grid) {
+  write_atomically(path, [&](const std::filesystem::path& temp) {
+    vtkNew<vtkXMLUnstructuredGridWriter> writer;
+    writer->SetFileName(temp.string().c_str());
+    writer->SetInputData(grid);
+    writer->SetDataModeToAppended();
+    writer->EncodeAppendedDataOff();
+    // LZ4: about the speed of uncompressed output at two thirds of the size (toolchain.md).
+    writer->SetCompressorTypeToLZ4();
+    if (writer->Write() != 1) throw std::runtime_error(path.string() + ": VTK writer failed");
+  });
+}
+
+}  // namespace
+
+void write_particles_vtu(const std::filesystem::path& path, const Solver& solver) {
+  const World& w = solver.world();
+  const std::size_t n = w.body_count();
+  vtkNew<vtkUnstructuredGrid> grid;
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(n));
+  vtkNew<vtkLongLongArray> id;
+  id->SetName(std::string(c::kId).c_str());
+  id->SetNumberOfTuples(static_cast<vtkIdType>(n));
+  vtkNew<vtkIntArray> templ;
+  templ->SetName(std::string(c::kTemplate).c_str());
+  templ->SetNumberOfTuples(static_cast<vtkIdType>(n));
+  auto mass = scalar_array(c::kMass, n);
+  auto radius = scalar_array(c::kRadius, n);
+  auto bounding = scalar_array(c::kBoundingRadius, n);
+  auto center = vector_array(c::kCenter, n);
+  auto velocity = vector_array(c::kVelocity, n);
+  auto vz = scalar_array(c::kVerticalVelocity, n);
+  auto omega = vector_array(c::kAngularVelocity, n);
+  auto force = vector_array(c::kForce, n);
+  vtkNew<vtkCellArray> cells;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto k = static_cast<vtkIdType>(i);
+    points->SetPoint(k, w.position[i].data());
+    id->SetValue(k, w.id[i]);
+    templ->SetValue(k, w.template_index[i]);
+    mass->SetValue(k, w.mass[i]);
+    radius->SetValue(k, w.radius[i]);
+    bounding->SetValue(k, w.radius[i]);
+    center->SetTuple(k, w.position[i].data());
+    velocity->SetTuple(k, w.velocity[i].data());
+    vz->SetValue(k, w.velocity[i].z());
+    omega->SetTuple(k, w.angular_velocity[i].data());
+    force->SetTuple(k, w.contact_force[i].data());
+    cells->InsertNextCell(1, &k);
+  }
+  grid->SetPoints(points);
+  grid->SetCells(VTK_VERTEX, cells);
+  vtkPointData* pd = grid->GetPointData();
+  pd->AddArray(id);
+  pd->AddArray(templ);
+  pd->AddArray(mass);
+  pd->AddArray(radius);
+  pd->AddArray(bounding);
+  pd->AddArray(center);
+  pd->AddArray(velocity);
+  pd->AddArray(vz);
+  pd->AddArray(omega);
+  pd->AddArray(force);
+  pd->SetActiveScalars(std::string(c::kRadius).c_str());
+
+  vtkFieldData* fd = grid->GetFieldData();
+  add_field(fd, c::kFieldTime, w.time);
+  add_field(fd, c::kFieldFormatVersion, c::kFrameFormatVersion);
+  add_field(fd, c::kFieldProbeFloorZ, solver.scene().probe.floor_z);
+  add_field(fd, c::kFieldInitialMass, ng_to_kg(w.initial_mass_ng));
+  add_field(fd, c::kFieldDischargedMass, ng_to_kg(w.discharged_mass_ng));
+  add_field(fd, c::kFieldGateOpenEnd, solver.scene().probe.gate_open_end);
+  write_grid(path, grid);
+}
+
+void write_walls_vtu(const std::filesystem::path& path, const Solver& solver) {
+  const Scene& scene = solver.scene();
+  const World& w = solver.world();
+  vtkNew<vtkUnstructuredGrid> grid;
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  vtkNew<vtkCellArray> cells;
+  vtkNew<vtkIntArray> wall_id;
+  wall_id->SetName(std::string(c::kWallId).c_str());
+  for (std::size_t k = 0; k < scene.walls.size(); ++k) {
+    const Wall& wall = scene.walls[k];
+    const vtkIdType base = points->GetNumberOfPoints();
+    for (const Vec3& v : wall.vertices) {
+      const Vec3 p = v + w.wall_offset[k];
+      points->InsertNextPoint(p.data());
+    }
+    for (const auto& tri : wall.triangles) {
+      const vtkIdType ids[3] = {base + tri[0], base + tri[1], base + tri[2]};
+      cells->InsertNextCell(3, ids);
+      wall_id->InsertNextValue(static_cast<int>(k));
+    }
+  }
+  grid->SetPoints(points);
+  grid->SetCells(VTK_TRIANGLE, cells);
+  grid->GetCellData()->AddArray(wall_id);
+  add_field(grid->GetFieldData(), c::kFieldTime, w.time);
+  write_grid(path, grid);
+}
+
+FrameWriter::FrameWriter(std::filesystem::path directory) : directory_(std::move(directory)) {}
+
+std::string FrameWriter::frame_name(std::string_view prefix, int index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%06d.vtu", index);
+  return std::string(prefix) + buf;
+}
+
+void FrameWriter::write(const Solver& solver) {
+  const int index = frames_written();
+  write_particles_vtu(directory_ / frame_name(c::kParticlesPrefix, index), solver);
+  write_walls_vtu(directory_ / frame_name(c::kWallsPrefix, index), solver);
+  times_.push_back(solver.world().time);
+
+  std::ostringstream pvd;
+  pvd.precision(17);
+  pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" "
+         "byte_order=\"LittleEndian\">\n"
+      << "  <Collection>\n";
+  for (int k = 0; k < frames_written(); ++k) {
+    pvd << "    <DataSet timestep=\"" << times_[k] << "\" part=\"" << c::kPvdParticlesPart << "\" file=\""
+        << frame_name(c::kParticlesPrefix, k) << "\"/>\n";
+    pvd << "    <DataSet timestep=\"" << times_[k] << "\" part=\"" << c::kPvdWallsPart << "\" file=\""
+        << frame_name(c::kWallsPrefix, k) << "\"/>\n";
+  }
+  pvd << "  </Collection>\n</VTKFile>\n";
+  write_text_atomically(directory_ / c::kPvdName, pvd.str());
+}
+
+}  // namespace polydem

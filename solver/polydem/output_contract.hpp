@@ -1,0 +1,56 @@
+// The frame contract between the solver's writers and every reader (postproc, ParaView pipelines, tests).
+// Changing a name here changes the file format: bump kFrameFormatVersion and keep readers of the old
+// version working.
+//
+// particles_NNNNNN.vtu  one point per sphere (clusters: per sub-sphere), VTK_VERTEX cells; per-point arrays
+//                       below, body-level values repeated on every point of the body.
+// walls_NNNNNN.vtu      wall triangles at their pose at the frame time; cell array kWallId.
+// run.pvd               the collection: each frame's particle file (part 0) and wall file (part 1).
+// mass.csv              the solver's high-rate record of the hopper probe, columns kMassCsvHeader.
+#pragma once
+
+#include <string_view>
+
+namespace polydem::contract {
+
+inline constexpr int kFrameFormatVersion = 1;
+
+// Per-point arrays of particles_NNNNNN.vtu.
+inline constexpr std::string_view kId = "id";                               // body id, Int64
+inline constexpr std::string_view kTemplate = "template";                   // template index, Int32
+inline constexpr std::string_view kMass = "mass";                           // body mass, kg
+inline constexpr std::string_view kRadius = "radius";                       // sphere (sub-sphere) radius, m
+inline constexpr std::string_view kBoundingRadius = "bounding_radius";      // body bounding radius, m
+inline constexpr std::string_view kCenter = "center";                       // body centre of mass, m (3)
+inline constexpr std::string_view kVelocity = "velocity";                   // body velocity, m/s (3)
+inline constexpr std::string_view kVerticalVelocity = "vertical_velocity";  // body velocity z, m/s
+inline constexpr std::string_view kAngularVelocity = "angular_velocity";    // rad/s (3), world frame
+inline constexpr std::string_view kForce = "force";                         // total contact force, N (3)
+
+// Field data of particles_NNNNNN.vtu: enough to evaluate the hopper probe from the frame alone.
+inline constexpr std::string_view kFieldTime = "time";  // s
+inline constexpr std::string_view kFieldFormatVersion = "format_version";
+inline constexpr std::string_view kFieldProbeFloorZ = "probe_floor_z";       // m: orifice plane
+inline constexpr std::string_view kFieldInitialMass = "initial_mass";        // kg
+inline constexpr std::string_view kFieldDischargedMass = "discharged_mass";  // kg, booked by the solver
+inline constexpr std::string_view kFieldGateOpenEnd = "gate_open_end_time";  // s: orifice fully open
+
+// Cell data of walls_NNNNNN.vtu.
+inline constexpr std::string_view kWallId = "wall_id";
+
+// A body counts as discharged once its centre is below probe_floor_z - bounding_radius: it has
+// passed the orifice plane completely. Everything not discharged is in the hopper. The solver books it
+// once (a body cannot rise back through the orifice). mass.csv masses are sums of body masses rounded to
+// whole picograms (1e-15 kg), so they agree with double sums over a frame to about 1e-15 kg per body.
+inline constexpr std::string_view kMassCsvHeader =
+    "time_s,mass_in_hopper_kg,discharged_mass_kg,bodies_in_hopper,bodies_discharged";
+
+inline constexpr int kPvdParticlesPart = 0;  // "part" attribute of run.pvd entries
+inline constexpr int kPvdWallsPart = 1;
+inline constexpr std::string_view kPvdName = "run.pvd";
+inline constexpr std::string_view kMassCsvName = "mass.csv";
+inline constexpr std::string_view kRunJsonName = "run.json";
+inline constexpr std::string_view kParticlesPrefix = "particles_";
+inline constexpr std::string_view kWallsPrefix = "walls_";
+
+}  // namespace polydem::contract

@@ -1,0 +1,37 @@
+// The one place the engine touches oneTBB. Loops given to parallel_for must write only to slots owned by
+// their index, so results never depend on the thread count or on how the range is split.
+#pragma once
+
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <cstddef>
+#include <memory>
+
+namespace polydem {
+
+class Parallelism {
+ public:
+  // threads = 0 uses every core; 1 runs loops inline with no TBB involvement.
+  explicit Parallelism(int threads);
+  int threads() const { return threads_; }
+
+  template <class Body>
+  void parallel_for(std::size_t n, std::size_t grain, const Body& body) const {
+    if (threads_ == 1 || n <= grain) {
+      for (std::size_t i = 0; i < n; ++i) body(i);
+      return;
+    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
+                      });
+  }
+
+ private:
+  int threads_;
+  std::shared_ptr<tbb::global_control> control_;
+};
+
+}  // namespace polydem

@@ -1,0 +1,52 @@
+#include "polydem/profile.hpp"
+
+#include <cstdio>
+#include <utility>
+#include <vector>
+
+namespace polydem {
+
+namespace {
+
+std::vector<std::pair<const char*, double>> fields(const StageProfile& p) {
+  return {{"kick_drift", p.kick_drift},
+          {"walls", p.walls},
+          {"sink", p.sink},
+          {"neighbours", p.neighbours},
+          {"sphere_sphere", p.sphere_sphere},
+          {"sphere_wall", p.sphere_wall},
+          {"gather", p.gather},
+          {"kick", p.kick},
+          {"probe", p.probe},
+          {"output", p.output}};
+}
+
+}  // namespace
+
+std::string StageProfile::table() const {
+  std::string out;
+  const double sum = total();
+  char line[128];
+  for (const auto& [name, seconds] : fields(*this)) {
+    std::snprintf(line, sizeof line, "  %-14s %9.3f s %6.1f %%\n", name, seconds,
+                  sum > 0.0 ? 100.0 * seconds / sum : 0.0);
+    out += line;
+  }
+  std::snprintf(line, sizeof line, "  %-14s %9.3f s  (%lld neighbour rebuilds)\n", "total", sum,
+                neighbour_rebuilds);
+  out += line;
+  return out;
+}
+
+std::string StageProfile::json() const {
+  std::string out = "{";
+  char item[96];
+  for (const auto& [name, seconds] : fields(*this)) {
+    std::snprintf(item, sizeof item, "\"%s\": %.6f, ", name, seconds);
+    out += item;
+  }
+  std::snprintf(item, sizeof item, "\"neighbour_rebuilds\": %lld}", neighbour_rebuilds);
+  return out + item;
+}
+
+}  // namespace polydem

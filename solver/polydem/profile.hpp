@@ -1,0 +1,47 @@
+// Wall-clock time per stage of Solver::step(), one named field each (no string-keyed timers).
+#pragma once
+
+#include <chrono>
+#include <string>
+
+namespace polydem {
+
+struct StageProfile {
+  double kick_drift = 0.0;  // s
+  double walls = 0.0;
+  double sink = 0.0;
+  double neighbours = 0.0;
+  double sphere_sphere = 0.0;
+  double sphere_wall = 0.0;
+  double gather = 0.0;
+  double kick = 0.0;
+  double probe = 0.0;
+  double output = 0.0;  // frame and record writing, filled in by the run driver
+  long long neighbour_rebuilds = 0;
+
+  double total() const {
+    return kick_drift + walls + sink + neighbours + sphere_sphere + sphere_wall + gather + kick + probe +
+           output;
+  }
+  // One line per stage with seconds and share of the total.
+  std::string table() const;
+  // {"kick_drift": s, ...}
+  std::string json() const;
+};
+
+// Adds the time between construction and destruction to a profile field.
+class StageTimer {
+ public:
+  explicit StageTimer(double& field) : field_(field), start_(std::chrono::steady_clock::now()) {}
+  ~StageTimer() {
+    field_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  StageTimer(const StageTimer&) = delete;
+  StageTimer& operator=(const StageTimer&) = delete;
+
+ private:
+  double& field_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace polydem

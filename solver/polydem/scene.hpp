@@ -1,0 +1,92 @@
+// The validated, immutable description of a simulation: what the user wrote, with every unit checked,
+// plus what follows from it alone (shape mass properties, wall meshes, initial bodies). Nothing in here
+// changes during a run; the mutable state lives in World.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "polydem/types.hpp"
+#include "polydem/wall_mesh.hpp"
+
+namespace polydem {
+
+// Linear spring-dashpot normal law and Cundall-Strack tangential spring with a Coulomb cap.
+struct ContactModel {
+  double normal_stiffness = 1e5;      // k_n, N/m
+  double tangential_stiffness = 0.0;  // k_t, N/m
+  double restitution = 0.7;           // e_n, normal coefficient of restitution, 0 < e <= 1
+  double friction = 0.3;              // mu, Coulomb coefficient
+};
+
+enum class ShapeKind { kSphere };
+
+// A body shape with its mass properties in the body frame (principal axes, origin at the centre of mass).
+struct ShapeTemplate {
+  std::string name;
+  ShapeKind kind = ShapeKind::kSphere;
+  double radius = 0.0;           // sphere radius, m
+  double bounding_radius = 0.0;  // radius of the sphere about the centre of mass enclosing the body, m
+  double density = 0.0;          // kg/m^3
+  double mass = 0.0;             // kg
+  Vec3 principal_inertia = Vec3::Zero();  // kg m^2
+};
+
+ShapeTemplate make_sphere_template(std::string name, double radius, double density);
+
+struct BodyInit {
+  int template_index = 0;
+  Vec3 position = Vec3::Zero();
+  Quat orientation = Quat::Identity();
+  Vec3 velocity = Vec3::Zero();
+  Vec3 angular_velocity = Vec3::Zero();
+};
+
+// The hopper probe: what counts as "in the hopper" and where bodies leave the simulation.
+struct HopperProbe {
+  double floor_z =
+      0.0;  // m: orifice plane; a body whose centre is below floor_z - bounding radius is discharged
+  double sink_z = -0.1;        // m: bodies whose centre falls below this are removed from the simulation
+  double gate_open_end = 0.0;  // s: time at which the orifice is fully open (for postproc windows)
+};
+
+struct OutputSettings {
+  double frame_interval = 0.05;  // s between VTU frames
+  double mass_interval = 1e-3;   // s between mass.csv rows
+};
+
+struct Scene {
+  std::string source;                    // scene file path, or a label for scenes built in code
+  Vec3 gravity = Vec3(0.0, 0.0, -9.81);  // m/s^2
+  double time_step = 1e-5;               // s
+  double end_time = 1.0;                 // s
+  bool allow_coarse_step = false;        // accept fewer than kMinStepsPerContact steps per contact
+  double skin = 2.5e-3;                  // m: Verlet skin added to the neighbour search radius
+  ContactModel particle_particle;
+  ContactModel particle_wall;
+  std::vector<ShapeTemplate> templates;
+  std::vector<Wall> walls;
+  std::vector<BodyInit> bodies;
+  HopperProbe probe;
+  OutputSettings output;
+  std::uint64_t seed = 1;
+  // Every scene key with its resolved value, in file order, for run.json.
+  std::vector<std::pair<std::string, std::string>> resolved;
+};
+
+inline constexpr double kMinStepsPerContact = 20.0;
+
+// Duration of an undamped-to-damped linear contact between masses with reduced mass m_eff (eq. E1 of
+// paper-numbers.md 7e): t_c = pi / sqrt(k/m_eff - (c/2m_eff)^2).
+double contact_duration(const ContactModel& model, double reduced_mass);
+// Dashpot coefficient c_n that gives the model's restitution for reduced mass m_eff (eq. E2).
+double normal_damping(const ContactModel& model, double reduced_mass);
+
+// Checks the scene's time step against the contact duration of the lightest pair; throws InputError
+// naming time.dt when there are fewer than kMinStepsPerContact steps per contact, unless allowed.
+// Returns the smallest contact duration found.
+double check_time_step(const Scene& scene);
+
+}  // namespace polydem

@@ -1,0 +1,506 @@
+#include "polydem/scene_loader.hpp"
+
+#include <boost/program_options.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "polydem/error.hpp"
+#include "polydem/fill.hpp"
+#include "polydem/hopper_geometry.hpp"
+
+namespace polydem {
+
+namespace po = boost::program_options;
+
+namespace {
+
+enum class KeyType { kReal, kInteger, kBool, kText, kVector };
+
+struct KeySpec {
+  SceneKey key;
+  KeyType type;
+  double min = -std::numeric_limits<double>::infinity();  // valid range for numbers
+  double max = std::numeric_limits<double>::infinity();
+  bool min_open = false;  // min itself excluded
+};
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+const std::vector<KeySpec>& key_specs() {
+  static const std::vector<KeySpec> specs = {
+      {{"scene.units", "SI", "", "unit system of every value in the file; must be SI"}, KeyType::kText},
+      {{"scene.description", "", "", "free text, echoed in run.json"}, KeyType::kText},
+      {{"time.dt", "1e-5", "s", "time step, > 0; checked against the shortest contact duration"},
+       KeyType::kReal,
+       0,
+       1,
+       true},
+      {{"time.end_time", "4.0", "s", "simulated time at which the run stops, > 0"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"time.allow_coarse_step", "false", "", "accept fewer than 20 steps per contact duration"},
+       KeyType::kBool},
+      {{"world.gravity", "0 0 -9.81", "m/s^2", "gravity vector, three numbers"}, KeyType::kVector},
+      {{"hopper.design", "1", "-", "design number 1-6 of Hoehner et al. (2012), a label only"},
+       KeyType::kInteger,
+       1,
+       6},
+      {{"hopper.width", "0.4", "m", "box width W (x), > 0"}, KeyType::kReal, 0, kInf, true},
+      {{"hopper.depth", "0.2", "m", "box depth D (y), > 0"}, KeyType::kReal, 0, kInf, true},
+      {{"hopper.height", "1.0", "m", "height H of the vertical box walls above the hopper section, > 0"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"hopper.hopper_angle_deg", "0", "deg",
+        "hopper wall angle from the horizontal, 0 (flat bottom) to 80"},
+       KeyType::kReal,
+       0,
+       80},
+      {{"hopper.orifice_width", "0.15", "m", "orifice side in x, > 0 and < hopper.width"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"hopper.orifice_depth", "0.15", "m", "orifice side in y, > 0 and < hopper.depth"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"hopper.gate_open_start", "1.0", "s", "time the gate starts to slide open, >= 0"},
+       KeyType::kReal,
+       0,
+       kInf},
+      {{"hopper.gate_open_end", "1.2", "s", "time the orifice is fully open, > gate_open_start"},
+       KeyType::kReal,
+       0,
+       kInf},
+      {{"hopper.gate_gap", "5e-4", "m", "gate plate distance below the orifice plane, >= 0"},
+       KeyType::kReal,
+       0,
+       kInf},
+      {{"hopper.gate_margin", "0.01", "m", "gate overlap beyond the orifice on each side, >= 0"},
+       KeyType::kReal,
+       0,
+       kInf},
+      {{"particles.shape", "sphere", "", "particle shape: sphere"}, KeyType::kText},
+      {{"particles.diameter", "0.025", "m", "characteristic diameter d, > 0"}, KeyType::kReal, 0, kInf, true},
+      {{"particles.density", "950", "kg/m^3", "solid density, > 0"}, KeyType::kReal, 0, kInf, true},
+      {{"particles.stiffness", "1e5", "N/m", "linear normal stiffness k_n particle-particle, > 0"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"particles.restitution", "0.7", "-", "normal restitution particle-particle, in (0, 1]"},
+       KeyType::kReal,
+       0,
+       1,
+       true},
+      {{"particles.tangential_stiffness_ratio", "0.2857142857142857", "-",
+        "k_t / k_n particle-particle, >= 0 (2/7 by default)"},
+       KeyType::kReal,
+       0,
+       kInf},
+      {{"particles.friction", "0.3", "-", "Coulomb friction particle-particle, 0 to 10"},
+       KeyType::kReal,
+       0,
+       10},
+      {{"walls.stiffness", "1e5", "N/m", "linear normal stiffness k_n particle-wall, > 0"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"walls.restitution", "0.7", "-", "normal restitution particle-wall, in (0, 1]"},
+       KeyType::kReal,
+       0,
+       1,
+       true},
+      {{"walls.tangential_stiffness_ratio", "0.2857142857142857", "-", "k_t / k_n particle-wall, >= 0"},
+       KeyType::kReal,
+       0,
+       kInf},
+      {{"walls.friction", "0.3", "-", "Coulomb friction particle-wall, 0 to 10"}, KeyType::kReal, 0, 10},
+      {{"walls.meshes", "", "",
+        "extra static wall meshes (STL or OBJ), space-separated, relative to the scene file"},
+       KeyType::kText},
+      {{"walls.mesh_scale", "1.0", "-", "factor applied to extra mesh coordinates to get metres, > 0"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"fill.mass", "15.0", "kg", "mass of the fill; body count = round(mass / body mass), > 0"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"fill.seed", "1", "-", "seed of the lattice jitter, >= 0"},
+       KeyType::kInteger,
+       0,
+       9.007199254740992e15},
+      {{"fill.spacing_factor", "1.1", "-", "lattice spacing / bounding diameter, > 1"},
+       KeyType::kReal,
+       1,
+       10,
+       true},
+      {{"fill.jitter", "0.8", "-", "random shift as a fraction of the free lattice gap, 0 to 0.99"},
+       KeyType::kReal,
+       0,
+       0.99},
+      {{"fill.clearance", "1e-3", "m", "minimum body-wall distance at t = 0, >= 0"}, KeyType::kReal, 0, kInf},
+      {{"neighbour.skin", "2.5e-3", "m", "Verlet skin added to the contact search radius, > 0"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"sink.depth", "0.1", "m",
+        "bodies this far below the orifice plane leave the simulation, > body radius + gate gap"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"output.frame_interval", "0.05", "s", "time between VTU frames, >= time.dt"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"output.mass_interval", "1e-3", "s", "time between mass.csv rows, >= time.dt"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+  };
+  return specs;
+}
+
+const KeySpec* find_spec(const std::string& name) {
+  for (const KeySpec& s : key_specs()) {
+    if (s.key.name == name) return &s;
+  }
+  return nullptr;
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+// Where each key's value came from.
+struct Origin {
+  std::string file;
+  int line = 0;  // 0: default or override
+  bool override = false;
+};
+
+class Values {
+ public:
+  Values(std::string label) : label_(std::move(label)) {}
+
+  void set(const std::string& key, const std::string& value, Origin origin) {
+    values_[key] = value;
+    origins_[key] = std::move(origin);
+  }
+  std::string where(const std::string& key) const {
+    auto it = origins_.find(key);
+    if (it == origins_.end()) return input_location(label_, 0, key);
+    if (it->second.override) return "--set " + key;
+    return input_location(it->second.file, it->second.line, key);
+  }
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const {
+    throw InputError(where(key) + ": " + message);
+  }
+  const std::string& raw(const std::string& key) const { return values_.at(key); }
+
+  double real(const std::string& key) const {
+    const KeySpec& spec = *find_spec(key);
+    const std::string& text = raw(key);
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v))
+      fail(key, "expected a number" + unit_phrase(spec) + ", got '" + text + "'");
+    check_range(spec, v);
+    return v;
+  }
+  long long integer(const std::string& key) const {
+    const KeySpec& spec = *find_spec(key);
+    const std::string& text = raw(key);
+    char* end = nullptr;
+    errno = 0;
+    const long long v = std::strtoll(text.c_str(), &end, 10);
+    if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE)
+      fail(key, "expected an integer, got '" + text + "'");
+    check_range(spec, static_cast<double>(v));
+    return v;
+  }
+  bool boolean(const std::string& key) const {
+    std::string t = raw(key);
+    std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (t == "true" || t == "yes" || t == "on" || t == "1") return true;
+    if (t == "false" || t == "no" || t == "off" || t == "0") return false;
+    fail(key, "expected true or false, got '" + raw(key) + "'");
+  }
+  Vec3 vector(const std::string& key) const {
+    std::istringstream in(raw(key));
+    Vec3 v;
+    std::string extra;
+    if (!(in >> v.x() >> v.y() >> v.z()) || (in >> extra) || !v.allFinite())
+      fail(key, "expected three numbers separated by spaces, got '" + raw(key) + "'");
+    return v;
+  }
+
+ private:
+  static std::string unit_phrase(const KeySpec& spec) {
+    return spec.key.unit.empty() || spec.key.unit == "-" ? "" : " in " + spec.key.unit;
+  }
+  void check_range(const KeySpec& spec, double v) const {
+    const bool low = spec.min_open ? v <= spec.min : v < spec.min;
+    if (low || v > spec.max) {
+      std::ostringstream msg;
+      msg << "value " << v << " out of range: " << spec.key.doc;
+      fail(spec.key.name, msg.str());
+    }
+  }
+
+  std::string label_;
+  std::map<std::string, std::string> values_;
+  std::map<std::string, Origin> origins_;
+};
+
+po::options_description make_description() {
+  po::options_description desc;
+  for (const KeySpec& s : key_specs()) desc.add_options()(s.key.name.c_str(), po::value<std::string>());
+  return desc;
+}
+
+// Scans the file the way Boost's config parser reads it, to attach line numbers and catch what Boost
+// reports without them: unknown keys, keys in the wrong section, repeats, malformed lines.
+std::map<std::string, int> scan_lines(const std::string& text, const std::string& label) {
+  std::map<std::string, int> lines;
+  std::istringstream in(text);
+  std::string line, section;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    line = trim(line);
+    if (line.empty()) continue;
+    if (line.front() == '[') {
+      if (line.back() != ']' || line.size() < 3)
+        throw InputError(input_location(label, number, "") + ": malformed section header '" + line + "'");
+      section = trim(line.substr(1, line.size() - 2));
+      continue;
+    }
+    const auto eq = line.find('=');
+    if (eq == std::string::npos)
+      throw InputError(input_location(label, number, "") + ": expected 'key = value' or '[section]', got '" +
+                       line + "'");
+    const std::string name = trim(line.substr(0, eq));
+    const std::string key = section.empty() ? name : section + "." + name;
+    if (find_spec(key) == nullptr) {
+      std::string hint;
+      const std::string leaf = key.substr(key.rfind('.') + 1);
+      for (const KeySpec& s : key_specs()) {
+        if (s.key.name.substr(s.key.name.rfind('.') + 1) == leaf)
+          hint += (hint.empty() ? "; it belongs in section [" : " or [") +
+                  s.key.name.substr(0, s.key.name.rfind('.')) + "]";
+      }
+      if (!hint.empty())
+        hint += " (run polydem-solve --list-keys for all keys)";
+      else
+        hint = "; run polydem-solve --list-keys for the accepted keys";
+      throw InputError(input_location(label, number, key) + ": unknown key" +
+                       (section.empty() ? "" : " in section [" + section + "]") + hint);
+    }
+    auto [it, inserted] = lines.emplace(key, number);
+    if (!inserted)
+      throw InputError(input_location(label, number, key) + ": key given twice (first on line " +
+                       std::to_string(it->second) + ")");
+  }
+  return lines;
+}
+
+Scene build_scene(const Values& v, const std::string& label, const std::string& base_dir) {
+  Scene scene;
+  scene.source = label;
+  if (v.raw("scene.units") != "SI")
+    v.fail("scene.units", "only SI is supported, got '" + v.raw("scene.units") + "'");
+
+  scene.time_step = v.real("time.dt");
+  scene.end_time = v.real("time.end_time");
+  scene.allow_coarse_step = v.boolean("time.allow_coarse_step");
+  scene.gravity = v.vector("world.gravity");
+
+  HopperDesign d;
+  d.width = v.real("hopper.width");
+  d.depth = v.real("hopper.depth");
+  d.height = v.real("hopper.height");
+  d.hopper_angle_deg = v.real("hopper.hopper_angle_deg");
+  d.orifice_width = v.real("hopper.orifice_width");
+  d.orifice_depth = v.real("hopper.orifice_depth");
+  d.gate_open_start = v.real("hopper.gate_open_start");
+  d.gate_open_end = v.real("hopper.gate_open_end");
+  d.gate_gap = v.real("hopper.gate_gap");
+  d.gate_margin = v.real("hopper.gate_margin");
+  (void)v.integer("hopper.design");
+  if (d.orifice_width >= d.width)
+    v.fail("hopper.orifice_width",
+           "orifice (" + v.raw("hopper.orifice_width") +
+               " m) must be narrower than the box (hopper.width = " + v.raw("hopper.width") + " m)");
+  if (d.orifice_depth >= d.depth)
+    v.fail("hopper.orifice_depth",
+           "orifice (" + v.raw("hopper.orifice_depth") +
+               " m) must be narrower than the box (hopper.depth = " + v.raw("hopper.depth") + " m)");
+  if (d.gate_open_end <= d.gate_open_start)
+    v.fail("hopper.gate_open_end",
+           "must be later than hopper.gate_open_start (" + v.raw("hopper.gate_open_start") + " s)");
+
+  const std::string shape = v.raw("particles.shape");
+  if (shape != "sphere") v.fail("particles.shape", "unknown shape '" + shape + "'; supported: sphere");
+  const double diameter = v.real("particles.diameter");
+  if (diameter >= std::min(d.width, d.depth))
+    v.fail("particles.diameter", "particles of " + v.raw("particles.diameter") + " m do not fit the hopper");
+  scene.templates.push_back(make_sphere_template("sphere", diameter / 2.0, v.real("particles.density")));
+  const ShapeTemplate& shape_t = scene.templates.back();
+
+  auto model = [&](const std::string& section) {
+    ContactModel m;
+    m.normal_stiffness = v.real(section + ".stiffness");
+    m.tangential_stiffness = v.real(section + ".tangential_stiffness_ratio") * m.normal_stiffness;
+    m.restitution = v.real(section + ".restitution");
+    m.friction = v.real(section + ".friction");
+    return m;
+  };
+  scene.particle_particle = model("particles");
+  scene.particle_wall = model("walls");
+
+  HopperGeometry geo = build_hopper(d, label);
+  scene.walls = std::move(geo.walls);
+  {
+    std::istringstream meshes(v.raw("walls.meshes"));
+    const double scale = v.real("walls.mesh_scale");
+    std::string file;
+    while (meshes >> file) {
+      std::filesystem::path p(file);
+      if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
+      try {
+        scene.walls.push_back(read_wall_mesh(p.string(), p.stem().string(), scale));
+      } catch (const InputError& e) {
+        v.fail("walls.meshes", e.what());
+      }
+    }
+  }
+  scene.probe.floor_z = geo.floor_z;
+  scene.probe.gate_open_end = d.gate_open_end;
+  const double sink_depth = v.real("sink.depth");
+  if (sink_depth <= shape_t.bounding_radius + d.gate_gap)
+    v.fail("sink.depth", "must exceed the body radius plus the gate gap (" +
+                             std::to_string(shape_t.bounding_radius + d.gate_gap) +
+                             " m) so bodies leave only after passing the orifice");
+  scene.probe.sink_z = geo.floor_z - sink_depth;
+
+  scene.skin = v.real("neighbour.skin");
+  scene.output.frame_interval = v.real("output.frame_interval");
+  scene.output.mass_interval = v.real("output.mass_interval");
+  if (scene.output.frame_interval < scene.time_step)
+    v.fail("output.frame_interval", "must be at least time.dt");
+  if (scene.output.mass_interval < scene.time_step)
+    v.fail("output.mass_interval", "must be at least time.dt");
+
+  FillSpec fill;
+  fill.mass = v.real("fill.mass");
+  fill.seed = static_cast<std::uint64_t>(v.integer("fill.seed"));
+  fill.spacing_factor = v.real("fill.spacing_factor");
+  fill.jitter = v.real("fill.jitter");
+  fill.clearance = v.real("fill.clearance");
+  scene.seed = fill.seed;
+  try {
+    scene.bodies = fill_lattice(fill, shape_t, 0, geo.interior, scene.walls, "fill.mass");
+  } catch (const InputError& e) {
+    // The fill reports against fill.mass; prefix the location of that key.
+    const std::string what = e.what();
+    v.fail("fill.mass", what.substr(what.find(": ") + 2));
+  }
+
+  for (const KeySpec& s : key_specs()) scene.resolved.emplace_back(s.key.name, v.raw(s.key.name));
+  check_time_step(scene);
+  return scene;
+}
+
+}  // namespace
+
+const std::vector<SceneKey>& scene_keys() {
+  static const std::vector<SceneKey> keys = [] {
+    std::vector<SceneKey> out;
+    for (const KeySpec& s : key_specs()) out.push_back(s.key);
+    return out;
+  }();
+  return keys;
+}
+
+Scene load_scene_text(const std::string& text, const std::string& label, const std::string& base_dir,
+                      const std::vector<std::string>& overrides) {
+  const std::map<std::string, int> lines = scan_lines(text, label);
+  const po::options_description desc = make_description();
+
+  Values values(label);
+  for (const KeySpec& s : key_specs()) values.set(s.key.name, s.key.default_value, Origin{label, 0, false});
+  try {
+    std::istringstream in(text);
+    const po::parsed_options parsed = po::parse_config_file(in, desc, false);
+    for (const po::option& o : parsed.options) {
+      values.set(o.string_key, o.value.empty() ? "" : trim(o.value.front()),
+                 Origin{label, lines.at(o.string_key), false});
+    }
+  } catch (const po::error& e) {
+    throw InputError(label + ": " + e.what());
+  }
+  for (const std::string& o : overrides) {
+    const auto eq = o.find('=');
+    const std::string key = trim(o.substr(0, eq));
+    if (eq == std::string::npos || key.empty())
+      throw InputError("--set " + o + ": expected section.key=value");
+    if (find_spec(key) == nullptr)
+      throw InputError("--set " + key + ": unknown key; run polydem-solve --list-keys for the accepted keys");
+    values.set(key, trim(o.substr(eq + 1)), Origin{"", 0, true});
+  }
+  return build_scene(values, label, base_dir);
+}
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open scene file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string base = std::filesystem::path(path).parent_path().string();
+  return load_scene_text(text.str(), path, base.empty() ? "." : base, overrides);
+}
+
+void print_scene_keys(std::ostream& out, bool markdown) {
+  if (markdown) {
+    out << "| key | default | unit | meaning |\n|---|---|---|---|\n";
+    for (const KeySpec& s : key_specs())
+      out << "| `" << s.key.name << "` | "
+          << (s.key.default_value.empty() ? "(empty)" : "`" + s.key.default_value + "`") << " | "
+          << s.key.unit << " | " << s.key.doc << " |\n";
+    return;
+  }
+  for (const KeySpec& s : key_specs()) {
+    out << std::left << std::setw(36) << s.key.name << " default " << std::setw(12)
+        << (s.key.default_value.empty() ? "(empty)" : s.key.default_value) << " "
+        << (s.key.unit.empty() ? "" : "[" + s.key.unit + "] ") << s.key.doc << "\n";
+  }
+}
+
+}  // namespace polydem

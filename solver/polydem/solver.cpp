@@ -1,0 +1,282 @@
+#include "polydem/solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#include "polydem/error.hpp"
+#include "polydem/integrator.hpp"
+#include "polydem/sphere_wall.hpp"
+
+namespace polydem {
+
+namespace {
+
+// Keeps the entries of v whose keep flag is set, in order.
+template <class T>
+void compact(std::vector<T>& v, const std::vector<std::uint8_t>& keep) {
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (keep[i]) v[out++] = v[i];
+  }
+  v.resize(out);
+}
+
+}  // namespace
+
+Solver::Solver(Scene scene, int threads)
+    : scene_(std::move(scene)), parallel_(threads), table_(scene_), broad_phase_(scene_) {
+  shortest_contact_ = check_time_step(scene_);
+
+  World& w = world_;
+  const std::size_t n = scene_.bodies.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const BodyInit& b = scene_.bodies[i];
+    const ShapeTemplate& t = scene_.templates.at(b.template_index);
+    w.id.push_back(static_cast<BodyId>(i));
+    w.template_index.push_back(b.template_index);
+    w.radius.push_back(t.radius);
+    w.mass.push_back(t.mass);
+    w.inv_mass.push_back(1.0 / t.mass);
+    w.inv_inertia.push_back(1.0 / t.principal_inertia.x());
+    w.position.push_back(b.position);
+    w.orientation.push_back(b.orientation);
+    w.velocity.push_back(b.velocity);
+    w.angular_velocity.push_back(b.angular_velocity);
+    w.initial_mass_ng += mass_to_ng(t.mass);
+  }
+  if (ng_to_kg(w.initial_mass_ng) > kMaxLedgerMass)
+    throw InputError(input_location(scene_.source, 0, "fill.mass") + ": more than " +
+                     std::to_string(kMaxLedgerMass) + " kg of bodies; the mass ledger holds at most that");
+  w.force.assign(n, Vec3::Zero());
+  w.torque.assign(n, Vec3::Zero());
+  w.contact_force.assign(n, Vec3::Zero());
+  w.discharged.assign(n, 0);
+  w.wall_springs.assign(n, WallSprings{});
+  w.wall_offset.assign(scene_.walls.size(), Vec3::Zero());
+  w.wall_velocity.assign(scene_.walls.size(), Vec3::Zero());
+
+  // Runaway bound: a body falling freely over the whole domain, plus what the scene puts in at t = 0
+  // or through moving walls, with a factor 5 of margin.
+  double height = 0.0, fastest = 0.0;
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Wall& wall : scene_.walls) {
+    for (const Vec3& v : wall.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+    if (!wall.motion.is_static())
+      fastest = std::max(fastest,
+                         wall.motion.displacement.norm() / (wall.motion.end_time - wall.motion.start_time));
+  }
+  for (const BodyInit& b : scene_.bodies) {
+    lo = lo.cwiseMin(b.position), hi = hi.cwiseMax(b.position);
+    fastest = std::max(fastest, b.velocity.norm());
+  }
+  if (lo.allFinite()) height = (hi - lo).norm();
+  max_speed_ = 5.0 * (std::sqrt(2.0 * scene_.gravity.norm() * height) + fastest) + 1.0;
+
+  move_walls();
+  evaluate_forces();
+}
+
+void Solver::step() {
+  const double dt = scene_.time_step;
+  {
+    StageTimer t(profile_.kick_drift);
+    kick_drift(world_, dt, parallel_);
+    world_.time = static_cast<double>(world_.step + 1) * dt;
+    ++world_.step;
+  }
+  {
+    StageTimer t(profile_.walls);
+    move_walls();
+  }
+  {
+    StageTimer t(profile_.sink);
+    remove_sunk_bodies();
+  }
+  evaluate_forces();
+  Runaway runaway;
+  {
+    StageTimer t(profile_.kick);
+    runaway = kick(world_, dt, max_speed_, parallel_);
+  }
+  if (runaway.found) {
+    std::ostringstream msg;
+    msg << "body " << world_.id[runaway.body] << " at t = " << world_.time << " s: ";
+    if (std::isfinite(runaway.speed)) {
+      msg << "speed " << runaway.speed << " m/s exceeds the bound " << max_speed_
+          << " m/s derived from the scene";
+    } else {
+      msg << "state is not finite (NaN or infinity)";
+    }
+    msg << "; the integration is unstable: try time.dt = " << std::min(dt / 2.0, shortest_contact_ / 50.0)
+        << " s";
+    throw SimulationError(msg.str());
+  }
+  StageTimer t(profile_.probe);
+  book_discharged();
+}
+
+void Solver::evaluate_forces() {
+  update_neighbours();
+  collide();
+  gather_forces();
+}
+
+void Solver::move_walls() {
+  for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+    world_.wall_offset[w] = scene_.walls[w].motion.offset(world_.time);
+    world_.wall_velocity[w] = scene_.walls[w].motion.velocity(world_.time);
+  }
+}
+
+void Solver::remove_sunk_bodies() {
+  const std::size_t n = world_.body_count();
+  std::vector<std::uint8_t> keep;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (world_.position[i].z() >= scene_.probe.sink_z) continue;
+    if (keep.empty()) keep.assign(n, 1);
+    keep[i] = 0;
+  }
+  if (keep.empty()) return;
+
+  // Bodies reach the sink only through the orifice plane, so each is booked before it goes; book here
+  // anyway so the ledger stays whole even for a body that jumped the plane within one step.
+  std::vector<std::uint32_t> new_index(n);
+  std::uint32_t next = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!keep[i] && !world_.discharged[i]) {
+      world_.discharged[i] = 1;
+      world_.discharged_mass_ng += mass_to_ng(world_.mass[i]);
+      ++world_.discharged_count;
+    }
+    if (!keep[i]) ++world_.removed_count;
+    new_index[i] = keep[i] ? next++ : 0;
+  }
+  World& w = world_;
+  compact(w.id, keep), compact(w.template_index, keep), compact(w.radius, keep), compact(w.mass, keep);
+  compact(w.inv_mass, keep), compact(w.inv_inertia, keep), compact(w.position, keep);
+  compact(w.orientation, keep), compact(w.velocity, keep), compact(w.angular_velocity, keep);
+  compact(w.force, keep), compact(w.torque, keep), compact(w.contact_force, keep);
+  compact(w.discharged, keep), compact(w.wall_springs, keep);
+
+  // Pairs with a removed body go; the rest keep their springs under the new indices.
+  SpherePairs& sp = w.sphere_pairs;
+  std::size_t out = 0;
+  for (std::size_t p = 0; p < sp.size(); ++p) {
+    if (!keep[sp.a[p]] || !keep[sp.b[p]]) continue;
+    sp.a[out] = new_index[sp.a[p]];
+    sp.b[out] = new_index[sp.b[p]];
+    sp.spring[out] = sp.spring[p];
+    ++out;
+  }
+  sp.a.resize(out), sp.b.resize(out), sp.spring.resize(out);
+  broad_phase_.invalidate();
+}
+
+void Solver::update_neighbours() {
+  StageTimer t(profile_.neighbours);
+  if (!broad_phase_.needs_rebuild(world_)) return;
+  broad_phase_.rebuild(world_, scene_.walls, parallel_);
+  ++profile_.neighbour_rebuilds;
+}
+
+void Solver::collide() {
+  const double dt = scene_.time_step;
+  {
+    StageTimer t(profile_.sphere_sphere);
+    collide_sphere_sphere(world_, table_, dt, parallel_, pair_contributions_, pair_guard_);
+  }
+  if (pair_guard_.first() != OverlapGuard::kNone)
+    fail_overlap(world_.sphere_pairs.a[pair_guard_.first()], "another sphere");
+  {
+    StageTimer t(profile_.sphere_wall);
+    collide_sphere_wall(world_, scene_.walls, broad_phase_.lists(), table_, dt, parallel_, wall_force_,
+                        wall_torque_, wall_guard_);
+  }
+  if (wall_guard_.first() != OverlapGuard::kNone) fail_overlap(wall_guard_.first(), "a wall");
+}
+
+void Solver::fail_overlap(std::size_t body, const char* what) const {
+  std::ostringstream msg;
+  msg << "body " << world_.id[body] << " at t = " << world_.time << " s overlaps " << what << " by more than "
+      << kMaxOverlapFraction * 100.0 << " % of its radius; the contact is too soft for the load or the "
+      << "time step too coarse: try time.dt = " << std::min(scene_.time_step / 2.0, shortest_contact_ / 50.0)
+      << " s or a higher stiffness";
+  throw SimulationError(msg.str());
+}
+
+void Solver::gather_forces() {
+  StageTimer t(profile_.gather);
+  const NeighbourLists& lists = broad_phase_.lists();
+  const Vec3 g = scene_.gravity;
+  parallel_.parallel_for(world_.body_count(), 512, [&](std::size_t i) {
+    Vec3 f = wall_force_[i], tq = wall_torque_[i];
+    for (std::uint32_t k = lists.pair_offset[i]; k < lists.pair_offset[i + 1]; ++k) {
+      const std::uint32_t ref = lists.pair_refs[k];
+      const PairContribution& c = pair_contributions_[ref >> 1];
+      if (ref & 1u) {
+        f -= c.force_on_a;
+        tq += c.torque_on_b;
+      } else {
+        f += c.force_on_a;
+        tq += c.torque_on_a;
+      }
+    }
+    world_.contact_force[i] = f;
+    world_.force[i] = f + world_.mass[i] * g;
+    world_.torque[i] = tq;
+  });
+}
+
+void Solver::book_discharged() {
+  const double floor_z = scene_.probe.floor_z;
+  World& w = world_;
+  for (std::size_t i = 0; i < w.body_count(); ++i) {
+    if (w.discharged[i] || w.position[i].z() >= floor_z - w.radius[i]) continue;
+    w.discharged[i] = 1;
+    w.discharged_mass_ng += mass_to_ng(w.mass[i]);
+    ++w.discharged_count;
+  }
+}
+
+HopperMass Solver::hopper_mass() const {
+  HopperMass m;
+  for (std::size_t i = 0; i < world_.body_count(); ++i) {
+    if (world_.discharged[i]) continue;
+    m.in_hopper_ng += mass_to_ng(world_.mass[i]);
+    ++m.bodies_in_hopper;
+  }
+  m.discharged_ng = world_.discharged_mass_ng;
+  m.bodies_discharged = world_.discharged_count;
+  return m;
+}
+
+std::uint64_t Solver::state_hash() const {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  auto mix = [&h](const void* data, std::size_t bytes) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t k = 0; k < bytes; ++k) h = (h ^ p[k]) * 0x100000001b3ULL;
+  };
+  mix(&world_.time, sizeof world_.time);
+  mix(&world_.discharged_mass_ng, sizeof world_.discharged_mass_ng);
+  for (std::size_t i = 0; i < world_.body_count(); ++i) {
+    mix(&world_.id[i], sizeof(BodyId));
+    mix(world_.position[i].data(), 3 * sizeof(double));
+    mix(world_.orientation[i].coeffs().data(), 4 * sizeof(double));
+    mix(world_.velocity[i].data(), 3 * sizeof(double));
+    mix(world_.angular_velocity[i].data(), 3 * sizeof(double));
+  }
+  return h;
+}
+
+double Solver::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < world_.body_count(); ++i) {
+    e += 0.5 * world_.mass[i] * world_.velocity[i].squaredNorm();
+    e += 0.5 / world_.inv_inertia[i] * world_.angular_velocity[i].squaredNorm();
+  }
+  return e;
+}
+
+}  // namespace polydem

@@ -1,0 +1,29 @@
+// Narrow phase for spheres against wall triangles.
+//
+// A sphere resting on a flat floor split into triangles, or rolling over the shared edge of two of them,
+// must feel one contact, not one per triangle. Three rules give that, in order:
+//  1. per facet (coplanar connected triangles) only the nearest point counts;
+//  2. an edge or vertex contact is dropped when a facet meeting at that edge or vertex has a face
+//     contact with the same sphere (the sphere is over the flat or concave side: the face wins);
+//  3. contacts with the same feature key (one edge seen from both its facets) count once.
+// What remains are face contacts and contacts with convex edges and corners. Each contact's tangential
+// spring is keyed by wall and feature, so it survives moving across the triangles of a facet.
+#pragma once
+
+#include <vector>
+
+#include "polydem/broad_phase.hpp"
+#include "polydem/contact_table.hpp"
+#include "polydem/overlap_guard.hpp"
+#include "polydem/parallel.hpp"
+#include "polydem/world.hpp"
+
+namespace polydem {
+
+// Writes each body's total wall force and torque into force[i], torque[i]. Bodies deeper than the
+// guard's fraction are reported by array index.
+void collide_sphere_wall(World& world, const std::vector<Wall>& walls, const NeighbourLists& lists,
+                         const ContactTable& table, double dt, const Parallelism& parallel,
+                         std::vector<Vec3>& force, std::vector<Vec3>& torque, OverlapGuard& guard);
+
+}  // namespace polydem

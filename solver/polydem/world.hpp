@@ -1,0 +1,83 @@
+// The only mutable state of a simulation. Body state is held one array per field, ordered by body id
+// (array position = rank of the id among live bodies), so the hot loops stream through memory and the
+// order of every reduction is fixed. Contact history is keyed by body ids and wall features, so it
+// survives neighbour rebuilds and the compaction that removes discharged bodies.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "polydem/types.hpp"
+
+namespace polydem {
+
+// Sphere-sphere candidate pairs from the last neighbour rebuild, sorted by (id_a, id_b), with the
+// tangential spring of each pair. A pair whose spheres do not touch has a zero spring.
+struct SpherePairs {
+  std::vector<std::uint32_t> a, b;  // array indices, a < b
+  std::vector<Vec3> spring;         // m, Cundall-Strack tangential displacement
+  std::size_t size() const { return a.size(); }
+};
+
+// One sphere-wall contact's history. The key names the wall feature (see sphere_wall.hpp) so a sphere
+// sliding across the triangles of one flat facet keeps its spring.
+struct WallSpring {
+  std::uint64_t key = 0;
+  Vec3 spring = Vec3::Zero();
+};
+
+inline constexpr int kMaxWallContacts = 8;
+
+struct WallSprings {
+  int count = 0;
+  std::array<WallSpring, kMaxWallContacts> items;
+};
+
+struct World {
+  double time = 0.0;  // s
+  std::int64_t step = 0;
+
+  // Per-body state.
+  std::vector<BodyId> id;
+  std::vector<int> template_index;
+  std::vector<double> radius;            // m (spheres)
+  std::vector<double> mass;              // kg
+  std::vector<double> inv_mass;          // 1/kg
+  std::vector<double> inv_inertia;       // 1/(kg m^2), isotropic (spheres)
+  std::vector<Vec3> position;            // m, centre of mass
+  std::vector<Quat> orientation;         // body to world
+  std::vector<Vec3> velocity;            // m/s
+  std::vector<Vec3> angular_velocity;    // rad/s, world frame
+  std::vector<Vec3> force;               // N, total including gravity, at the current time
+  std::vector<Vec3> torque;              // N m, about the centre of mass, world frame
+  std::vector<Vec3> contact_force;       // N, contacts only (written to frames)
+  std::vector<std::uint8_t> discharged;  // passed the orifice plane; booked in the ledger
+
+  // Contact store.
+  SpherePairs sphere_pairs;
+  std::vector<WallSprings> wall_springs;  // per body
+
+  // Wall poses.
+  std::vector<Vec3> wall_offset;    // m
+  std::vector<Vec3> wall_velocity;  // m/s
+
+  // Mass ledger in integer picograms (1e-15 kg) so in-hopper + discharged = initial holds exactly;
+  // int64 holds up to kMaxLedgerMass.
+  std::int64_t initial_mass_ng = 0;
+  std::int64_t discharged_mass_ng = 0;
+  std::int64_t discharged_count = 0;
+  std::int64_t removed_count = 0;  // discharged bodies that have left through the sink
+
+  std::size_t body_count() const { return id.size(); }
+};
+
+inline constexpr double kMaxLedgerMass = 9000.0;  // kg
+inline std::int64_t mass_to_ng(double kg) {
+  return static_cast<std::int64_t>(kg * 1e15 + 0.5);
+}
+inline double ng_to_kg(std::int64_t ng) {
+  return static_cast<double>(ng) * 1e-15;
+}
+
+}  // namespace polydem

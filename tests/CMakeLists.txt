@@ -1,0 +1,5 @@
+include(GoogleTest)
+add_subdirectory(solver)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/postproc/CMakeLists.txt)
+  add_subdirectory(postproc)
+endif()

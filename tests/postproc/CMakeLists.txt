@@ -1,0 +1,18 @@
+# Tests of polydem_post against synthetic run directories written with VTK's own writer, so the reader is
+# checked against files it did not produce itself.
+include(GoogleTest)
+
+add_executable(polydem_post_tests
+  synthetic_run.cpp
+  cli_test.cpp
+  discharge_test.cpp
+  mass_csv_test.cpp
+  particle_frame_test.cpp
+  run_collection_test.cpp
+  time_window_test.cpp
+)
+target_link_libraries(polydem_post_tests PRIVATE polydem_post GTest::gtest_main)
+# The CLI tests run the real executable, so they see exit codes and messages as a user does.
+add_dependencies(polydem_post_tests polydem-post)
+target_compile_definitions(polydem_post_tests PRIVATE POLYDEM_POST_EXECUTABLE="$<TARGET_FILE:polydem-post>")
+gtest_discover_tests(polydem_post_tests)

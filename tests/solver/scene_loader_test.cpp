@@ -1,0 +1,210 @@
+// Every class of bad input gives a one-line message naming the file, the line and the key, and the CLI
+// exits with 2 without writing anything.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "polydem/error.hpp"
+#include "polydem/run.hpp"
+#include "test_scenes.hpp"
+
+namespace polydem {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kDesign1 = std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design1.cfg";
+
+std::string design1_text() {
+  std::ifstream in(kDesign1);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Replaces the first line that starts with `key =` (after indentation) by `replacement`.
+std::string with_line(const std::string& text, const std::string& key, const std::string& replacement) {
+  const std::regex line("(^|\n)" + key + " *=[^\n]*");
+  std::string out =
+      std::regex_replace(text, line, "$1" + replacement, std::regex_constants::format_first_only);
+  EXPECT_NE(out, text) << key;
+  return out;
+}
+
+int line_of(const std::string& text, const std::string& needle) {
+  const auto at = text.find(needle);
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+}
+
+// Loads `text` and returns the error message (empty if it loaded).
+std::string error_of(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  try {
+    load_scene_text(text, "bad.cfg", std::string(POLYDEM_SOURCE_DIR) + "/hoppers", overrides);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SceneLoader, Design1Loads) {
+  const Scene s = test::design1({});
+  EXPECT_EQ(s.bodies.size(), 1930u);  // 15 kg / 7.77 g
+  EXPECT_DOUBLE_EQ(s.time_step, 1e-5);
+  EXPECT_EQ(s.walls.back().name, "gate");
+}
+
+TEST(SceneLoader, MissingFile) {
+  try {
+    load_scene("/no/such/scene.cfg");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "/no/such/scene.cfg: cannot open scene file");
+  }
+}
+
+TEST(SceneLoader, UnknownKeyNamesFileLineAndKey) {
+  const std::string text = with_line(design1_text(), "density", "densty = 950");
+  EXPECT_EQ(error_of(text).rfind("bad.cfg:" + std::to_string(line_of(text, "densty")) +
+                                     ": particles.densty: unknown key in section [particles]",
+                                 0),
+            0u)
+      << error_of(text);
+}
+
+TEST(SceneLoader, KeyInWrongSectionSaysWhereItBelongs) {
+  std::string text = design1_text();
+  text = with_line(text, "gate_margin", "gate_margin = 0.01\ndensity = 950");
+  const std::string e = error_of(text);
+  EXPECT_NE(e.find("hopper.density: unknown key in section [hopper]; it belongs in section [particles]"),
+            std::string::npos)
+      << e;
+}
+
+TEST(SceneLoader, WrongTypeNamesTheUnit) {
+  const std::string text = with_line(design1_text(), "width", "width = wide");
+  EXPECT_EQ(error_of(text), "bad.cfg:" + std::to_string(line_of(text, "width = wide")) +
+                                ": hopper.width: expected a number in m, got 'wide'");
+  EXPECT_NE(error_of(with_line(design1_text(), "allow_coarse_step", "allow_coarse_step = maybe"))
+                .find("time.allow_coarse_step: expected true or false, got 'maybe'"),
+            std::string::npos);
+}
+
+TEST(SceneLoader, OutOfRangeValues) {
+  const std::string density = error_of(with_line(design1_text(), "density", "density = -950"));
+  EXPECT_NE(density.find("particles.density: value -950 out of range"), std::string::npos) << density;
+  const std::string friction = error_of(with_line(design1_text(), "friction", "friction = 11"));
+  EXPECT_NE(friction.find("particles.friction: value 11 out of range"), std::string::npos) << friction;
+  const std::string orifice = error_of(design1_text(), {"hopper.orifice_width=0.5"});
+  EXPECT_EQ(orifice.rfind("--set hopper.orifice_width: orifice (0.5 m) must be narrower than the box", 0), 0u)
+      << orifice;
+  const std::string e = error_of(design1_text(), {"particles.restitution=0"});
+  EXPECT_NE(e.find("particles.restitution: value 0 out of range"), std::string::npos) << e;
+}
+
+TEST(SceneLoader, ParticlesThatDoNotFit) {
+  const std::string e = error_of(design1_text(), {"fill.mass=100"});
+  const long long needed = std::llround(100.0 / test::design1({}).templates[0].mass);
+  EXPECT_NE(e.find("--set fill.mass: 100 kg needs " + std::to_string(needed) + " bodies but the lattice"),
+            std::string::npos)
+      << e;
+}
+
+TEST(SceneLoader, MalformedLinesAndRepeats) {
+  std::string text = design1_text() + "\n[output]\nthis line has no equals sign\n";
+  EXPECT_NE(error_of(text).find("expected 'key = value' or '[section]'"), std::string::npos);
+  text = design1_text() + "\n[output]\nframe_interval = 0.1\n";
+  EXPECT_NE(error_of(text).find("output.frame_interval: key given twice (first on line"), std::string::npos)
+      << error_of(text);
+  EXPECT_NE(error_of(design1_text(), {"nonsense"}).find("--set nonsense: expected section.key=value"),
+            std::string::npos);
+  EXPECT_NE(error_of(design1_text(), {"particles.colour=red"}).find("--set particles.colour: unknown key"),
+            std::string::npos);
+}
+
+TEST(SceneLoader, TimeStepTooCoarseForTheContact) {
+  const std::string e = error_of(design1_text(), {"time.dt=1e-4"});
+  EXPECT_NE(e.find("time.dt: time step 0.0001 s resolves the shortest contact"), std::string::npos) << e;
+  EXPECT_EQ(error_of(design1_text(), {"time.dt=1e-4", "time.allow_coarse_step=true"}), "");
+}
+
+TEST(SceneLoader, OverridesWin) {
+  const Scene s = test::design1({"particles.friction=0.4", "fill.mass=1"});
+  EXPECT_DOUBLE_EQ(s.particle_particle.friction, 0.4);
+  EXPECT_EQ(s.bodies.size(), 129u);
+}
+
+TEST(SceneLoader, EveryKeyIsDocumented) {
+  std::ifstream in(std::string(POLYDEM_SOURCE_DIR) + "/hoppers/README.md");
+  std::stringstream doc;
+  doc << in.rdbuf();
+  for (const SceneKey& k : scene_keys())
+    EXPECT_NE(doc.str().find("`" + k.name + "`"), std::string::npos) << k.name;
+}
+
+// --- the command line -----------------------------------------------------------------------------
+
+int run_cli(const std::string& args) {
+  const int status = std::system((std::string(POLYDEM_SOLVE_BIN) + " " + args + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("polydem_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p;
+}
+
+TEST(Cli, BadInputExitsTwoAndWritesNothing) {
+  const fs::path out = fresh_dir("bad");
+  EXPECT_EQ(run_cli(kDesign1 + " --set particles.density=-1 --out " + out.string()), 2);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(run_cli("/no/such.cfg --out " + out.string()), 2);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(run_cli("--no-such-option"), 2);
+}
+
+TEST(Cli, RefusesEarlierRunUnlessOverwrite) {
+  const fs::path out = fresh_dir("again");
+  const std::string args = kDesign1 + " --quiet --set fill.mass=0.2 --end-time 0.001 --out " + out.string();
+  EXPECT_EQ(run_cli(args), 0);
+  EXPECT_TRUE(fs::exists(out / "run.json"));
+  const auto before = fs::last_write_time(out / "run.json");
+  EXPECT_EQ(run_cli(args), 2);
+  EXPECT_EQ(fs::last_write_time(out / "run.json"), before);
+  EXPECT_EQ(run_cli(args + " --overwrite"), 0);
+  try {
+    prepare_output_directory(out, false);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("holds an earlier run"), std::string::npos);
+  }
+  fs::remove_all(out);
+}
+
+TEST(Cli, BlowUpStopsWithBodyTimeAndSuggestedStep) {
+  // dt above the stability limit 2 sqrt(m/k) of a wall contact: the bounce on the floor diverges.
+  const fs::path out = fresh_dir("blowup");
+  EXPECT_EQ(run_cli(kDesign1 +
+                    " --quiet --set fill.mass=0.3 --set time.dt=7e-4 --set time.allow_coarse_step=true"
+                    " --end-time 2 --out " +
+                    out.string()),
+            3);
+  EXPECT_TRUE(fs::exists(out / "particles_000000.vtu"));
+  std::ifstream in(out / "run.json");
+  std::stringstream json;
+  json << in.rdbuf();
+  EXPECT_NE(json.str().find("\"status\": \"failed\""), std::string::npos);
+  EXPECT_TRUE(std::regex_search(json.str(), std::regex("body [0-9]+ at t = [0-9.e-]+ s.*try time.dt = ")))
+      << json.str();
+  fs::remove_all(out);
+}
+
+}  // namespace
+}  // namespace polydem
