@@ -98,10 +98,12 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
   };
 
   counts_.assign(n + 1, 0);
-  parallel.parallel_for(n, 64, [&](std::size_t i) {
-    std::uint32_t count = 0;
-    for_each_partner(i, [&](std::uint32_t) { ++count; });
-    counts_[i + 1] = count;
+  parallel.parallel_for(n, 64, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      std::uint32_t count = 0;
+      for_each_partner(i, [&](std::uint32_t) { ++count; });
+      counts_[i + 1] = count;
+    }
   });
   for (std::size_t i = 0; i < n; ++i) counts_[i + 1] += counts_[i];
   SpherePairs pairs;
@@ -109,13 +111,15 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
   pairs.a.resize(pair_count);
   pairs.b.resize(pair_count);
   pairs.spring.assign(pair_count, Vec3::Zero());
-  parallel.parallel_for(n, 64, [&](std::size_t i) {
-    std::uint32_t at = counts_[i];
-    for_each_partner(i, [&](std::uint32_t j) {
-      pairs.a[at] = static_cast<std::uint32_t>(i);
-      pairs.b[at] = j;
-      ++at;
-    });
+  parallel.parallel_for(n, 64, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      std::uint32_t at = counts_[i];
+      for_each_partner(i, [&](std::uint32_t j) {
+        pairs.a[at] = static_cast<std::uint32_t>(i);
+        pairs.b[at] = j;
+        ++at;
+      });
+    }
   });
 
   // Carry the springs of persisting pairs over: both lists are sorted by (a, b).
@@ -171,17 +175,21 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
     }
   };
   counts_.assign(n + 1, 0);
-  parallel.parallel_for(n, 64, [&](std::size_t i) {
-    std::uint32_t count = 0;
-    for_each_triangle(i, [&](WallTriangleRef) { ++count; });
-    counts_[i + 1] = count;
+  parallel.parallel_for(n, 64, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      std::uint32_t count = 0;
+      for_each_triangle(i, [&](WallTriangleRef) { ++count; });
+      counts_[i + 1] = count;
+    }
   });
   for (std::size_t i = 0; i < n; ++i) counts_[i + 1] += counts_[i];
   lists_.wall_offset = counts_;
   lists_.wall_refs.resize(counts_[n]);
-  parallel.parallel_for(n, 64, [&](std::size_t i) {
-    std::uint32_t at = counts_[i];
-    for_each_triangle(i, [&](WallTriangleRef ref) { lists_.wall_refs[at++] = ref; });
+  parallel.parallel_for(n, 64, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      std::uint32_t at = counts_[i];
+      for_each_triangle(i, [&](WallTriangleRef ref) { lists_.wall_refs[at++] = ref; });
+    }
   });
 
   reference_position_ = world.position;

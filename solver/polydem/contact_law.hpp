@@ -10,6 +10,7 @@
 // dashpot (Hoehner et al. 2012, 2.1).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "polydem/types.hpp"
@@ -27,30 +28,47 @@ struct ContactCoefficients {
 // Force on body B at one contact point. `normal` is the unit normal from A to B, `overlap` > 0 the
 // penetration depth, `relative_velocity` the velocity of B's material point minus A's at the contact.
 // `spring` is the tangential spring displacement carried in the contact history; it is updated.
-inline Vec3 contact_force(const ContactCoefficients& c, const Vec3& normal, double overlap,
-                          const Vec3& relative_velocity, Vec3& spring, double dt) {
-  const double normal_speed = relative_velocity.dot(normal);
+//
+// Written component by component: with Eigen's 3-vectors GCC mixes two-lane and scalar operations and
+// stalls on store-to-load forwarding, which cost a fifth of the sphere-sphere kernel (measured with perf).
+inline void contact_force(const ContactCoefficients& c, const double* normal, double overlap,
+                          const double* relative_velocity, double* spring, double dt, double* force) {
+  const double nx = normal[0], ny = normal[1], nz = normal[2];
+  const double vx = relative_velocity[0], vy = relative_velocity[1], vz = relative_velocity[2];
+  const double normal_speed = vx * nx + vy * ny + vz * nz;
   const double normal_magnitude = c.normal_stiffness * overlap - c.normal_damping * normal_speed;
 
+  double sx = spring[0], sy = spring[1], sz = spring[2];
   // Rotate the stored spring into the current tangent plane, keeping its length.
-  const double old_length_sq = spring.squaredNorm();
+  const double old_length_sq = sx * sx + sy * sy + sz * sz;
   if (old_length_sq > 0.0) {
-    spring -= spring.dot(normal) * normal;
-    const double new_length_sq = spring.squaredNorm();
-    if (new_length_sq > 0.0) spring *= std::sqrt(old_length_sq / new_length_sq);
+    const double sn = sx * nx + sy * ny + sz * nz;
+    sx -= sn * nx, sy -= sn * ny, sz -= sn * nz;
+    const double new_length_sq = sx * sx + sy * sy + sz * sz;
+    if (new_length_sq > 0.0) {
+      const double scale = std::sqrt(old_length_sq / new_length_sq);
+      sx *= scale, sy *= scale, sz *= scale;
+    }
   }
-  const Vec3 tangential_velocity = relative_velocity - normal_speed * normal;
-  spring += tangential_velocity * dt;
+  sx += (vx - normal_speed * nx) * dt;
+  sy += (vy - normal_speed * ny) * dt;
+  sz += (vz - normal_speed * nz) * dt;
 
-  Vec3 tangential = -c.tangential_stiffness * spring;
+  double tx = -c.tangential_stiffness * sx, ty = -c.tangential_stiffness * sy,
+         tz = -c.tangential_stiffness * sz;
   const double limit = c.friction * std::max(normal_magnitude, 0.0);
-  const double tangential_sq = tangential.squaredNorm();
+  const double tangential_sq = tx * tx + ty * ty + tz * tz;
   if (tangential_sq > limit * limit) {
     // Sliding: cap the force and make the spring consistent with it.
-    tangential *= limit / std::sqrt(tangential_sq);
-    spring = c.tangential_stiffness > 0.0 ? Vec3(-tangential / c.tangential_stiffness) : Vec3::Zero();
+    const double scale = limit / std::sqrt(tangential_sq);
+    tx *= scale, ty *= scale, tz *= scale;
+    const double inv_k = c.tangential_stiffness > 0.0 ? -1.0 / c.tangential_stiffness : 0.0;
+    sx = tx * inv_k, sy = ty * inv_k, sz = tz * inv_k;
   }
-  return normal_magnitude * normal + tangential;
+  spring[0] = sx, spring[1] = sy, spring[2] = sz;
+  force[0] = normal_magnitude * nx + tx;
+  force[1] = normal_magnitude * ny + ty;
+  force[2] = normal_magnitude * nz + tz;
 }
 
 }  // namespace polydem

@@ -210,23 +210,25 @@ void Solver::gather_forces() {
   StageTimer t(profile_.gather);
   const NeighbourLists& lists = broad_phase_.lists();
   const Vec3 g = scene_.gravity;
-  parallel_.parallel_for(world_.body_count(), 512, [&](std::size_t i) {
-    Vec3 f = wall_force_[i], tq = wall_torque_[i];
-    for (std::uint32_t k = lists.pair_offset[i]; k < lists.pair_offset[i + 1]; ++k) {
-      const std::uint32_t ref = lists.pair_refs[k];
-      const PairContribution& c = pair_contributions_[ref >> 1];
-      if (ref & 1u) {
-        f -= c.force_on_a;
-        tq += c.torque_on_b;
-      } else {
-        f += c.force_on_a;
-        tq += c.torque_on_a;
-      }
-    }
-    world_.contact_force[i] = f;
-    world_.force[i] = f + world_.mass[i] * g;
-    world_.torque[i] = tq;
-  });
+  const BodyContribution* contributions = pair_contributions_.data();
+  const std::uint32_t* offsets = lists.pair_offset.data();
+  const std::uint32_t* refs = lists.pair_refs.data();
+  World& w = world_;
+  parallel_.parallel_for(
+      w.body_count(), 512, [&, contributions, offsets, refs](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+          double fx = wall_force_[i].x(), fy = wall_force_[i].y(), fz = wall_force_[i].z();
+          double tx = wall_torque_[i].x(), ty = wall_torque_[i].y(), tz = wall_torque_[i].z();
+          for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+            const BodyContribution& c = contributions[refs[k]];
+            fx += c.force.x(), fy += c.force.y(), fz += c.force.z();
+            tx += c.torque.x(), ty += c.torque.y(), tz += c.torque.z();
+          }
+          w.contact_force[i] = Vec3(fx, fy, fz);
+          w.force[i] = Vec3(fx + w.mass[i] * g.x(), fy + w.mass[i] * g.y(), fz + w.mass[i] * g.z());
+          w.torque[i] = Vec3(tx, ty, tz);
+        }
+      });
 }
 
 void Solver::book_discharged() {

@@ -67,7 +67,7 @@ class Solver {
   StageProfile profile_;
   double shortest_contact_ = 0.0;
   double max_speed_ = 0.0;
-  std::vector<PairContribution> pair_contributions_;
+  std::vector<BodyContribution> pair_contributions_;
   std::vector<Vec3> wall_force_, wall_torque_;
   OverlapGuard pair_guard_{kMaxOverlapFraction};
   OverlapGuard wall_guard_{kMaxOverlapFraction};

@@ -1,0 +1,71 @@
+// bench-sphere-hopper: particle-steps per second of the design-1 sphere fill (settle + discharge) in
+// the engine alone: no frames, no mass record, as the LIGGGHTS deck runs without dumps.
+// Prints one machine-readable line, the stage profile and the cost per pair evaluation.
+#include <sys/resource.h>
+
+#include <boost/program_options.hpp>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "polydem/scene_loader.hpp"
+#include "polydem/solver.hpp"
+
+namespace po = boost::program_options;
+
+int main(int argc, char** argv) {
+  po::options_description desc("bench-sphere-hopper [options]");
+  desc.add_options()("help,h", "show this help")(
+      "scene", po::value<std::string>()->default_value(std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design1.cfg"),
+      "scene file")("threads,t", po::value<int>()->default_value(1), "worker threads")(
+      "end-time", po::value<double>()->default_value(2.5), "simulated time, s")(
+      "set,s", po::value<std::vector<std::string>>()->composing(), "scene override section.key=value")(
+      "initial-csv", po::value<std::string>(), "also write the initial bodies as x,y,z,radius (for the peer deck)");
+  po::variables_map vm;
+  try {
+    po::store(po::parse_command_line(argc, argv, desc), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  }
+  if (vm.count("help")) {
+    std::cout << desc << "\n";
+    return 0;
+  }
+  std::vector<std::string> overrides;
+  if (vm.count("set")) overrides = vm["set"].as<std::vector<std::string>>();
+  overrides.push_back("time.end_time=" + std::to_string(vm["end-time"].as<double>()));
+  polydem::Scene scene = polydem::load_scene(vm["scene"].as<std::string>(), overrides);
+  if (vm.count("initial-csv")) {
+    std::ofstream csv(vm["initial-csv"].as<std::string>());
+    csv.precision(17);
+    csv << "x,y,z,radius\n";
+    for (const polydem::BodyInit& b : scene.bodies)
+      csv << b.position.x() << "," << b.position.y() << "," << b.position.z() << ","
+          << scene.templates[b.template_index].radius << "\n";
+  }
+  const std::size_t initial = scene.bodies.size();
+  polydem::Solver solver(std::move(scene), vm["threads"].as<int>());
+  const auto steps = static_cast<std::int64_t>(std::llround(solver.scene().end_time / solver.scene().time_step));
+  double body_steps = 0.0, pair_evaluations = 0.0;
+  const auto start = std::chrono::steady_clock::now();
+  for (std::int64_t k = 0; k < steps; ++k) {
+    body_steps += static_cast<double>(solver.world().body_count());
+    solver.step();
+    pair_evaluations += static_cast<double>(solver.world().sphere_pairs.size());
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const polydem::StageProfile& p = solver.profile();
+  std::printf(
+      "polydem threads=%d steps=%lld particles_initial=%zu loop_seconds=%.3f particle_steps_per_s=%.4g "
+      "peak_rss_mb=%.1f particles_final=%zu pairs_per_body_step=%.2f ns_per_pair=%.2f hash=%016llx\n",
+      solver.threads(), static_cast<long long>(steps), initial, seconds, body_steps / seconds,
+      usage.ru_maxrss / 1024.0, solver.world().body_count(), pair_evaluations / body_steps,
+      1e9 * p.sphere_sphere / pair_evaluations, static_cast<unsigned long long>(solver.state_hash()));
+  std::printf("stage profile (%lld neighbour rebuilds):\n%s", p.neighbour_rebuilds, p.table().c_str());
+  return 0;
+}
