@@ -31,8 +31,15 @@ bool BroadPhase::needs_rebuild(const World& world) const {
     if ((world.wall_offset[w] - reference_wall_offset_[w]).squaredNorm() > limit_sq) return true;
   }
   const std::size_t n = world.body_count();
+  const double limit = 0.5 * skin_;
   for (std::size_t i = 0; i < n; ++i) {
-    if ((world.position[i] - reference_position_[i]).squaredNorm() > limit_sq) return true;
+    const double moved_sq = (world.position[i] - reference_position_[i]).squaredNorm();
+    if (moved_sq > limit_sq) return true;
+    if (!world.rotates[i]) continue;
+    // A rotating body's contact spheres move by up to (bounding radius x rotation angle) more.
+    const double cos_half = std::min(1.0, std::abs(world.orientation[i].dot(reference_orientation_[i])));
+    const double angle = 2.0 * std::acos(cos_half);
+    if (std::sqrt(moved_sq) + world.radius[i] * angle > limit) return true;
   }
   return false;
 }
@@ -106,51 +113,77 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
     }
   });
   for (std::size_t i = 0; i < n; ++i) counts_[i + 1] += counts_[i];
-  SpherePairs pairs;
-  const std::size_t pair_count = counts_[n];
-  pairs.a.resize(pair_count);
-  pairs.b.resize(pair_count);
-  pairs.spring.assign(pair_count, Vec3::Zero());
+  const std::size_t candidate_count = counts_[n];
+  std::vector<std::uint32_t> cand_a(candidate_count), cand_b(candidate_count);
   parallel.parallel_for(n, 64, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       std::uint32_t at = counts_[i];
       for_each_partner(i, [&](std::uint32_t j) {
-        pairs.a[at] = static_cast<std::uint32_t>(i);
-        pairs.b[at] = j;
+        cand_a[at] = static_cast<std::uint32_t>(i);
+        cand_b[at] = j;
         ++at;
       });
     }
   });
 
-  // Carry the springs of persisting pairs over: both lists are sorted by (a, b).
-  const SpherePairs& old = world.sphere_pairs;
-  for (std::size_t p = 0, q = 0; p < old.size() && q < pair_count;) {
-    const auto old_key = std::make_pair(old.a[p], old.b[p]);
-    const auto new_key = std::make_pair(pairs.a[q], pairs.b[q]);
-    if (old_key < new_key) {
-      ++p;
-    } else if (new_key < old_key) {
-      ++q;
+  // Split by pair kind, keeping the (a, b) order within each list: two spheres take the sphere kernel,
+  // anything with a cluster the multi-sphere kernel.
+  SpherePairs pairs;
+  MultiSpherePairs multi;
+  for (std::size_t k = 0; k < candidate_count; ++k) {
+    const bool spheres =
+        world.element_begin[cand_a[k]] == kNoElements && world.element_begin[cand_b[k]] == kNoElements;
+    if (spheres) {
+      pairs.a.push_back(cand_a[k]);
+      pairs.b.push_back(cand_b[k]);
     } else {
-      pairs.spring[q++] = old.spring[p++];
+      multi.a.push_back(cand_a[k]);
+      multi.b.push_back(cand_b[k]);
     }
   }
-  world.sphere_pairs = std::move(pairs);
+  const std::size_t pair_count = pairs.size();
+  pairs.spring.assign(pair_count, Vec3::Zero());
+  multi.springs.assign(multi.size(), SubSprings{});
 
-  // Body -> pair references, in pair order.
+  // Carry the history of persisting pairs over: old and new lists are sorted by (a, b).
+  auto carry = [](const auto& old, auto& fresh, auto& old_history, auto& new_history) {
+    for (std::size_t p = 0, q = 0; p < old.size() && q < fresh.size();) {
+      const auto old_key = std::make_pair(old.a[p], old.b[p]);
+      const auto new_key = std::make_pair(fresh.a[q], fresh.b[q]);
+      if (old_key < new_key) {
+        ++p;
+      } else if (new_key < old_key) {
+        ++q;
+      } else {
+        new_history[q++] = old_history[p++];
+      }
+    }
+  };
+  carry(world.sphere_pairs, pairs, world.sphere_pairs.spring, pairs.spring);
+  carry(world.multi_pairs, multi, world.multi_pairs.springs, multi.springs);
+  world.sphere_pairs = std::move(pairs);
+  world.multi_pairs = std::move(multi);
+
+  // Body -> contribution slots, in slot order: pair p of the sphere list owns slots 2p, 2p + 1; pair q
+  // of the multi-sphere list owns 2 (P + q), 2 (P + q) + 1 with P sphere pairs.
   const SpherePairs& sp = world.sphere_pairs;
+  const MultiSpherePairs& mp = world.multi_pairs;
   lists_.pair_offset.assign(n + 1, 0);
-  for (std::size_t p = 0; p < pair_count; ++p) {
-    ++lists_.pair_offset[sp.a[p] + 1];
-    ++lists_.pair_offset[sp.b[p] + 1];
-  }
+  for (std::size_t p = 0; p < sp.size(); ++p)
+    ++lists_.pair_offset[sp.a[p] + 1], ++lists_.pair_offset[sp.b[p] + 1];
+  for (std::size_t p = 0; p < mp.size(); ++p)
+    ++lists_.pair_offset[mp.a[p] + 1], ++lists_.pair_offset[mp.b[p] + 1];
   for (std::size_t i = 0; i < n; ++i) lists_.pair_offset[i + 1] += lists_.pair_offset[i];
-  lists_.pair_refs.resize(2 * pair_count);
+  lists_.pair_refs.resize(lists_.pair_offset[n]);
   {
     std::vector<std::uint32_t> fill(lists_.pair_offset.begin(), lists_.pair_offset.end() - 1);
-    for (std::size_t p = 0; p < pair_count; ++p) {
+    for (std::size_t p = 0; p < sp.size(); ++p) {
       lists_.pair_refs[fill[sp.a[p]]++] = static_cast<std::uint32_t>(2 * p);
       lists_.pair_refs[fill[sp.b[p]]++] = static_cast<std::uint32_t>(2 * p + 1);
+    }
+    for (std::size_t p = 0; p < mp.size(); ++p) {
+      lists_.pair_refs[fill[mp.a[p]]++] = static_cast<std::uint32_t>(2 * (sp.size() + p));
+      lists_.pair_refs[fill[mp.b[p]]++] = static_cast<std::uint32_t>(2 * (sp.size() + p) + 1);
     }
   }
 
@@ -193,6 +226,7 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
   });
 
   reference_position_ = world.position;
+  reference_orientation_ = world.orientation;
   reference_wall_offset_ = world.wall_offset;
   valid_ = true;
 }

@@ -1,5 +1,5 @@
-// Broad phase: a uniform cell grid turned into Verlet lists. Every pair of spheres closer than the sum of
-// their radii plus the skin, and every wall triangle within a sphere's radius plus the skin, becomes a
+// Broad phase: a uniform cell grid turned into Verlet lists. Every pair of bodies whose bounding spheres
+// are closer than the skin, and every wall triangle within a sphere's radius plus the skin, becomes a
 // candidate. The lists stay valid until some body (or moving wall) has moved more than half the skin,
 // so most steps skip the grid entirely.
 //
@@ -22,7 +22,7 @@ struct WallTriangleRef {
 };
 
 struct NeighbourLists {
-  // Per body, the sphere pairs it takes part in, in pair order: entry = 2 * pair + (0 if it is a, 1 if b).
+  // Per body, the contribution slots of the pairs it takes part in (see rebuild for the numbering).
   std::vector<std::uint32_t> pair_offset;
   std::vector<std::uint32_t> pair_refs;
   // Per body, the wall triangles within reach.
@@ -45,6 +45,7 @@ class BroadPhase {
   Vec3 domain_lo_, domain_hi_;
   bool valid_ = false;
   std::vector<Vec3> reference_position_;
+  std::vector<Quat> reference_orientation_;
   std::vector<Vec3> reference_wall_offset_;
   NeighbourLists lists_;
   // Scratch kept between rebuilds to avoid reallocating.

@@ -6,13 +6,49 @@
 
 namespace polydem {
 
+Vec3 angular_velocity_of(const Quat& orientation, const Vec3& angular_momentum, const Vec3& inv_inertia) {
+  const Mat3 r = orientation.toRotationMatrix();
+  return r * (inv_inertia.cwiseProduct(r.transpose() * angular_momentum));
+}
+
+void rotate_free(Quat& orientation, const Vec3& angular_momentum, const Vec3& inv_inertia, double dt) {
+  Vec3 pi = orientation.conjugate() * angular_momentum;  // body-frame angular momentum
+  auto about = [&](int k, double h) {
+    // The body turns by phi about its axis k; seen from the body, L turns by -phi.
+    const double phi = h * pi[k] * inv_inertia[k];
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    const double c = std::cos(phi), s = std::sin(phi);
+    const double pi_i = pi[i], pi_j = pi[j];
+    pi[i] = c * pi_i + s * pi_j;
+    pi[j] = -s * pi_i + c * pi_j;
+    const double hc = std::cos(0.5 * phi), hs = std::sin(0.5 * phi);
+    Quat turn(hc, 0.0, 0.0, 0.0);
+    turn.vec()[k] = hs;
+    orientation = orientation * turn;
+  };
+  const double half = 0.5 * dt;
+  about(0, half);
+  about(1, half);
+  about(2, dt);
+  about(1, half);
+  about(0, half);
+  orientation.normalize();
+}
+
 void kick_drift(World& world, double dt, const Parallelism& parallel) {
   const double half = 0.5 * dt;
-  parallel.parallel_for(world.body_count(), 512, [&](std::size_t begin, std::size_t end) {
+  parallel.parallel_for(world.body_count(), 512, [&world, dt, half](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       world.velocity[i] += world.force[i] * (world.inv_mass[i] * half);
-      world.angular_velocity[i] += world.torque[i] * (world.inv_inertia[i] * half);
       world.position[i] += world.velocity[i] * dt;
+      if (!world.rotates[i]) {
+        world.angular_velocity[i] += world.torque[i] * (world.inv_inertia[i].x() * half);
+        continue;
+      }
+      world.angular_momentum[i] += world.torque[i] * half;
+      rotate_free(world.orientation[i], world.angular_momentum[i], world.inv_inertia[i], dt);
+      world.angular_velocity[i] =
+          angular_velocity_of(world.orientation[i], world.angular_momentum[i], world.inv_inertia[i]);
     }
   });
 }
@@ -21,10 +57,16 @@ Runaway kick(World& world, double dt, double max_speed, const Parallelism& paral
   const double half = 0.5 * dt;
   const double max_speed_sq = max_speed * max_speed;
   std::atomic<std::size_t> first{std::numeric_limits<std::size_t>::max()};
-  parallel.parallel_for(world.body_count(), 512, [&](std::size_t begin, std::size_t end) {
+  parallel.parallel_for(world.body_count(), 512, [&, half](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       world.velocity[i] += world.force[i] * (world.inv_mass[i] * half);
-      world.angular_velocity[i] += world.torque[i] * (world.inv_inertia[i] * half);
+      if (world.rotates[i]) {
+        world.angular_momentum[i] += world.torque[i] * half;
+        world.angular_velocity[i] =
+            angular_velocity_of(world.orientation[i], world.angular_momentum[i], world.inv_inertia[i]);
+      } else {
+        world.angular_velocity[i] += world.torque[i] * (world.inv_inertia[i].x() * half);
+      }
       const double speed_sq = world.velocity[i].squaredNorm();
       // Written so that NaN fails the test too.
       if (!(speed_sq <= max_speed_sq) || !world.position[i].allFinite() ||

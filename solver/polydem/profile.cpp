@@ -11,9 +11,11 @@ namespace {
 std::vector<std::pair<const char*, double>> fields(const StageProfile& p) {
   return {{"kick_drift", p.kick_drift},
           {"walls", p.walls},
+          {"elements", p.elements},
           {"sink", p.sink},
           {"neighbours", p.neighbours},
           {"sphere_sphere", p.sphere_sphere},
+          {"multi_sphere", p.multi_sphere},
           {"sphere_wall", p.sphere_wall},
           {"gather", p.gather},
           {"kick", p.kick},

@@ -9,9 +9,11 @@ namespace polydem {
 struct StageProfile {
   double kick_drift = 0.0;  // s
   double walls = 0.0;
+  double elements = 0.0;  // cluster contact-sphere poses
   double sink = 0.0;
   double neighbours = 0.0;
   double sphere_sphere = 0.0;
+  double multi_sphere = 0.0;  // pairs with a cluster
   double sphere_wall = 0.0;
   double gather = 0.0;
   double kick = 0.0;

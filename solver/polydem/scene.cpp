@@ -1,5 +1,6 @@
 #include "polydem/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -17,6 +18,32 @@ ShapeTemplate make_sphere_template(std::string name, double radius, double densi
   t.density = density;
   t.mass = density * 4.0 / 3.0 * kPi * radius * radius * radius;
   t.principal_inertia = Vec3::Constant(0.4 * t.mass * radius * radius);
+  t.sphere_centers = {Vec3::Zero()};
+  t.sphere_radii = {radius};
+  t.rotation_free = true;
+  return t;
+}
+
+ShapeTemplate make_cluster_template(std::string name, std::vector<Vec3> centers, std::vector<double> radii,
+                                    double density, double mass, const Vec3& principal_inertia) {
+  if (centers.size() == 1 && centers[0].isZero(0.0)) {
+    ShapeTemplate t = make_sphere_template(std::move(name), radii[0], density);
+    t.kind = ShapeKind::kCluster;
+    return t;
+  }
+  ShapeTemplate t;
+  t.name = std::move(name);
+  t.kind = ShapeKind::kCluster;
+  t.density = density;
+  t.mass = mass;
+  t.principal_inertia = principal_inertia;
+  for (std::size_t k = 0; k < centers.size(); ++k) {
+    t.radius = std::max(t.radius, radii[k]);
+    t.bounding_radius = std::max(t.bounding_radius, centers[k].norm() + radii[k]);
+  }
+  t.sphere_centers = std::move(centers);
+  t.sphere_radii = std::move(radii);
+  t.rotation_free = false;
   return t;
 }
 
@@ -32,6 +59,14 @@ double contact_duration(const ContactModel& model, double reduced_mass) {
   return kPi / std::sqrt(omega0_sq - gamma * gamma);
 }
 
+// The mass a contact at the body's surface effectively moves: for a rotating body a push at lever arm L
+// accelerates the surface like a mass I_min / L^2, which for elongated clusters is less than m.
+double effective_mass(const ShapeTemplate& t) {
+  if (t.rotation_free) return t.mass;
+  const double lever = t.bounding_radius;
+  return std::min(t.mass, t.principal_inertia.minCoeff() / (lever * lever));
+}
+
 double check_time_step(const Scene& scene) {
   double shortest = std::numeric_limits<double>::infinity();
   std::string which;
@@ -39,11 +74,12 @@ double check_time_step(const Scene& scene) {
     const ShapeTemplate& ta = scene.templates[a];
     for (std::size_t b = a; b < scene.templates.size(); ++b) {
       const ShapeTemplate& tb = scene.templates[b];
-      const double tc = contact_duration(scene.particle_particle, ta.mass * tb.mass / (ta.mass + tb.mass));
+      const double ma = effective_mass(ta), mb = effective_mass(tb);
+      const double tc = contact_duration(scene.particle_particle, ma * mb / (ma + mb));
       if (tc < shortest) shortest = tc, which = ta.name + "-" + tb.name;
     }
     if (!scene.walls.empty()) {
-      const double tc = contact_duration(scene.particle_wall, ta.mass);
+      const double tc = contact_duration(scene.particle_wall, effective_mass(ta));
       if (tc < shortest) shortest = tc, which = ta.name + "-wall";
     }
   }

@@ -21,20 +21,36 @@ struct ContactModel {
   double friction = 0.3;              // mu, Coulomb coefficient
 };
 
-enum class ShapeKind { kSphere };
+// A sphere is one contact sphere at the centre of mass; a cluster (multi-sphere particle, Hoehner et al.
+// 2012, 2.2) is several rigidly joined, possibly overlapping contact spheres.
+enum class ShapeKind { kSphere, kCluster };
 
 // A body shape with its mass properties in the body frame (principal axes, origin at the centre of mass).
 struct ShapeTemplate {
   std::string name;
   ShapeKind kind = ShapeKind::kSphere;
-  double radius = 0.0;           // sphere radius, m
+  double radius = 0.0;           // sphere radius, m (spheres); largest sub-sphere radius (clusters)
   double bounding_radius = 0.0;  // radius of the sphere about the centre of mass enclosing the body, m
   double density = 0.0;          // kg/m^3
   double mass = 0.0;             // kg
   Vec3 principal_inertia = Vec3::Zero();  // kg m^2
+  // Contact spheres in the body frame; one at the origin for a sphere.
+  std::vector<Vec3> sphere_centers;  // m
+  std::vector<double> sphere_radii;  // m
+  // True when orientation cannot matter: isotropic inertia and every contact sphere at the centre of
+  // mass. Such bodies skip the rotation update, as spheres do.
+  bool rotation_free = true;
 };
 
 ShapeTemplate make_sphere_template(std::string name, double radius, double density);
+// centers/radii in the principal-axes body frame; mass and principal inertia already computed (from the
+// union of the spheres). A single sphere at the origin gives exactly make_sphere_template's body.
+ShapeTemplate make_cluster_template(std::string name, std::vector<Vec3> centers, std::vector<double> radii,
+                                    double density, double mass, const Vec3& principal_inertia);
+
+// How the forces of a body pair with several contact points combine: the mean (Hoehner et al. 2012,
+// eqs. 3-4 and 7-8; keeps the pair's effective stiffness at k_n) or the sum.
+enum class MultiContact { kMean, kSum };
 
 struct BodyInit {
   int template_index = 0;
@@ -66,6 +82,7 @@ struct Scene {
   double skin = 2.5e-3;                  // m: Verlet skin added to the neighbour search radius
   ContactModel particle_particle;
   ContactModel particle_wall;
+  MultiContact multi_contact = MultiContact::kMean;
   std::vector<ShapeTemplate> templates;
   std::vector<Wall> walls;
   std::vector<BodyInit> bodies;
@@ -84,7 +101,8 @@ double contact_duration(const ContactModel& model, double reduced_mass);
 // Dashpot coefficient c_n that gives the model's restitution for reduced mass m_eff (eq. E2).
 double normal_damping(const ContactModel& model, double reduced_mass);
 
-// Checks the scene's time step against the contact duration of the lightest pair; throws InputError
+// Checks the scene's time step against the contact duration of the lightest pair (for rotating bodies
+// the rotational stiffness counts too: the mass is min(m, I_min / R^2)); throws InputError
 // naming time.dt when there are fewer than kMinStepsPerContact steps per contact, unless allowed.
 // Returns the smallest contact duration found.
 double check_time_step(const Scene& scene);

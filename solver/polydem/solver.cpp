@@ -7,6 +7,7 @@
 
 #include "polydem/error.hpp"
 #include "polydem/integrator.hpp"
+#include "polydem/multi_sphere.hpp"
 #include "polydem/sphere_wall.hpp"
 
 namespace polydem {
@@ -36,14 +37,18 @@ Solver::Solver(Scene scene, int threads)
     const ShapeTemplate& t = scene_.templates.at(b.template_index);
     w.id.push_back(static_cast<BodyId>(i));
     w.template_index.push_back(b.template_index);
-    w.radius.push_back(t.radius);
+    w.radius.push_back(t.bounding_radius);
     w.mass.push_back(t.mass);
     w.inv_mass.push_back(1.0 / t.mass);
-    w.inv_inertia.push_back(1.0 / t.principal_inertia.x());
+    w.inv_inertia.push_back(t.principal_inertia.cwiseInverse());
+    w.rotates.push_back(t.rotation_free ? 0 : 1);
     w.position.push_back(b.position);
-    w.orientation.push_back(b.orientation);
+    w.orientation.push_back(b.orientation.normalized());
     w.velocity.push_back(b.velocity);
     w.angular_velocity.push_back(b.angular_velocity);
+    // L = R I R^T w; only rotating bodies use it.
+    const Mat3 r = w.orientation.back().toRotationMatrix();
+    w.angular_momentum.push_back(r * t.principal_inertia.cwiseProduct(r.transpose() * b.angular_velocity));
     w.initial_mass_ng += mass_to_ng(t.mass);
   }
   if (ng_to_kg(w.initial_mass_ng) > kMaxLedgerMass)
@@ -56,6 +61,10 @@ Solver::Solver(Scene scene, int threads)
   w.wall_springs.assign(n, WallSprings{});
   w.wall_offset.assign(scene_.walls.size(), Vec3::Zero());
   w.wall_velocity.assign(scene_.walls.size(), Vec3::Zero());
+  if (scene_.walls.size() > kMaxWalls)
+    throw InputError(input_location(scene_.source, 0, "walls") + ": " + std::to_string(scene_.walls.size()) +
+                     " walls; at most " + std::to_string(kMaxWalls) + " are supported");
+  assign_elements();
 
   // Runaway bound: a body falling freely over the whole domain, plus what the scene puts in at t = 0
   // or through moving walls, with a factor 5 of margin.
@@ -75,6 +84,7 @@ Solver::Solver(Scene scene, int threads)
   max_speed_ = 5.0 * (std::sqrt(2.0 * scene_.gravity.norm() * height) + fastest) + 1.0;
 
   move_walls();
+  pose_elements(world_, scene_.templates, parallel_);
   evaluate_forces();
 }
 
@@ -89,6 +99,10 @@ void Solver::step() {
   {
     StageTimer t(profile_.walls);
     move_walls();
+  }
+  {
+    StageTimer t(profile_.elements);
+    pose_elements(world_, scene_.templates, parallel_);
   }
   {
     StageTimer t(profile_.sink);
@@ -155,10 +169,13 @@ void Solver::remove_sunk_bodies() {
   }
   World& w = world_;
   compact(w.id, keep), compact(w.template_index, keep), compact(w.radius, keep), compact(w.mass, keep);
-  compact(w.inv_mass, keep), compact(w.inv_inertia, keep), compact(w.position, keep);
+  compact(w.inv_mass, keep), compact(w.inv_inertia, keep), compact(w.rotates, keep),
+      compact(w.position, keep);
   compact(w.orientation, keep), compact(w.velocity, keep), compact(w.angular_velocity, keep);
-  compact(w.force, keep), compact(w.torque, keep), compact(w.contact_force, keep);
-  compact(w.discharged, keep), compact(w.wall_springs, keep);
+  compact(w.angular_momentum, keep), compact(w.force, keep), compact(w.torque, keep);
+  compact(w.contact_force, keep), compact(w.discharged, keep), compact(w.wall_springs, keep);
+  assign_elements();
+  pose_elements(w, scene_.templates, parallel_);
 
   // Pairs with a removed body go; the rest keep their springs under the new indices.
   SpherePairs& sp = w.sphere_pairs;
@@ -171,7 +188,30 @@ void Solver::remove_sunk_bodies() {
     ++out;
   }
   sp.a.resize(out), sp.b.resize(out), sp.spring.resize(out);
+  MultiSpherePairs& mp = w.multi_pairs;
+  out = 0;
+  for (std::size_t p = 0; p < mp.size(); ++p) {
+    if (!keep[mp.a[p]] || !keep[mp.b[p]]) continue;
+    mp.a[out] = new_index[mp.a[p]];
+    mp.b[out] = new_index[mp.b[p]];
+    mp.springs[out] = mp.springs[p];
+    ++out;
+  }
+  mp.a.resize(out), mp.b.resize(out), mp.springs.resize(out);
   broad_phase_.invalidate();
+}
+
+void Solver::assign_elements() {
+  World& w = world_;
+  w.element_begin.assign(w.body_count(), kNoElements);
+  std::uint32_t next = 0;
+  for (std::size_t i = 0; i < w.body_count(); ++i) {
+    const ShapeTemplate& t = scene_.templates[w.template_index[i]];
+    if (t.kind != ShapeKind::kCluster) continue;
+    w.element_begin[i] = next;
+    next += static_cast<std::uint32_t>(t.sphere_centers.size());
+  }
+  w.element_position.resize(next);
 }
 
 void Solver::update_neighbours() {
@@ -190,9 +230,17 @@ void Solver::collide() {
   if (pair_guard_.first() != OverlapGuard::kNone)
     fail_overlap(world_.sphere_pairs.a[pair_guard_.first()], "another sphere");
   {
+    StageTimer t(profile_.multi_sphere);
+    pair_contributions_.resize(2 * (world_.sphere_pairs.size() + world_.multi_pairs.size()));
+    collide_multi_sphere(world_, scene_.templates, table_, scene_.multi_contact, dt, parallel_,
+                         pair_contributions_.data() + 2 * world_.sphere_pairs.size(), multi_guard_);
+  }
+  if (multi_guard_.first() != OverlapGuard::kNone)
+    fail_overlap(world_.multi_pairs.a[multi_guard_.first()], "another body");
+  {
     StageTimer t(profile_.sphere_wall);
-    collide_sphere_wall(world_, scene_.walls, broad_phase_.lists(), table_, dt, parallel_, wall_force_,
-                        wall_torque_, wall_guard_);
+    collide_sphere_wall(world_, scene_.walls, scene_.templates, broad_phase_.lists(), table_,
+                        scene_.multi_contact, dt, parallel_, wall_force_, wall_torque_, wall_guard_);
   }
   if (wall_guard_.first() != OverlapGuard::kNone) fail_overlap(wall_guard_.first(), "a wall");
 }
@@ -276,7 +324,11 @@ double Solver::kinetic_energy() const {
   double e = 0.0;
   for (std::size_t i = 0; i < world_.body_count(); ++i) {
     e += 0.5 * world_.mass[i] * world_.velocity[i].squaredNorm();
-    e += 0.5 / world_.inv_inertia[i] * world_.angular_velocity[i].squaredNorm();
+    if (world_.rotates[i]) {
+      e += 0.5 * world_.angular_velocity[i].dot(world_.angular_momentum[i]);
+    } else {
+      e += 0.5 / world_.inv_inertia[i].x() * world_.angular_velocity[i].squaredNorm();
+    }
   }
   return e;
 }

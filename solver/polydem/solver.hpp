@@ -50,6 +50,7 @@ class Solver {
   double kinetic_energy() const;
 
  private:
+  void assign_elements();
   void move_walls();
   void remove_sunk_bodies();
   void update_neighbours();
@@ -71,6 +72,7 @@ class Solver {
   std::vector<Vec3> wall_force_, wall_torque_;
   OverlapGuard pair_guard_{kMaxOverlapFraction};
   OverlapGuard wall_guard_{kMaxOverlapFraction};
+  OverlapGuard multi_guard_{kMaxOverlapFraction};
 };
 
 }  // namespace polydem

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "polydem/contact_law.hpp"
+#include "polydem/sphere_contact.hpp"
 
 namespace polydem {
 
@@ -29,15 +29,12 @@ struct PairKernel {
 void evaluate_pairs(const PairKernel k, std::size_t begin, std::size_t end) {
   for (std::size_t p = begin; p < end; ++p) {
     const std::uint32_t a = k.a[p], b = k.b[p];
-    const double dx = k.position[b].x() - k.position[a].x();
-    const double dy = k.position[b].y() - k.position[a].y();
-    const double dz = k.position[b].z() - k.position[a].z();
-    const double ra = k.radius[a], rb = k.radius[b];
-    const double reach = ra + rb;
-    const double dist_sq = dx * dx + dy * dy + dz * dz;
     BodyContribution& on_a = k.contribution[2 * p];
     BodyContribution& on_b = k.contribution[2 * p + 1];
-    if (dist_sq >= reach * reach) {
+    const SphereState sa{k.position[a].data(), k.velocity[a].data(), k.omega[a].data(), k.radius[a]};
+    const SphereState sb{k.position[b].data(), k.velocity[b].data(), k.omega[b].data(), k.radius[b]};
+    SphereContactForce c;
+    if (!sphere_contact(sa, sb, k.table->between(k.templ[a], k.templ[b]), k.spring[p].data(), k.dt, c)) {
       k.spring[p].setZero();
       on_a.force.setZero();
       on_a.torque.setZero();
@@ -45,29 +42,11 @@ void evaluate_pairs(const PairKernel k, std::size_t begin, std::size_t end) {
       on_b.torque.setZero();
       continue;
     }
-    const double dist = std::sqrt(dist_sq);
-    const double inv = dist > 0.0 ? 1.0 / dist : 0.0;
-    const double n[3] = {dx * inv, dy * inv, dist > 0.0 ? dz * inv : 1.0};
-    const double overlap = reach - dist;
-    if (overlap > k.max_fraction * std::min(ra, rb)) k.guard->report(p);
-    // Material velocity of each sphere at the contact point: v + w x (+-r n).
-    const Vec3& wa = k.omega[a];
-    const Vec3& wb = k.omega[b];
-    const Vec3& va = k.velocity[a];
-    const Vec3& vb = k.velocity[b];
-    const double rel[3] = {
-        vb.x() - va.x() - rb * (wb.y() * n[2] - wb.z() * n[1]) - ra * (wa.y() * n[2] - wa.z() * n[1]),
-        vb.y() - va.y() - rb * (wb.z() * n[0] - wb.x() * n[2]) - ra * (wa.z() * n[0] - wa.x() * n[2]),
-        vb.z() - va.z() - rb * (wb.x() * n[1] - wb.y() * n[0]) - ra * (wa.x() * n[1] - wa.y() * n[0])};
-    double f[3];
-    contact_force(k.table->between(k.templ[a], k.templ[b]), n, overlap, rel, k.spring[p].data(), k.dt, f);
-    // Force on a is -f; torques (r_a n) x (-f) and (-r_b n) x f.
-    const double cx = n[1] * f[2] - n[2] * f[1], cy = n[2] * f[0] - n[0] * f[2],
-                 cz = n[0] * f[1] - n[1] * f[0];
-    on_a.force = Vec3(-f[0], -f[1], -f[2]);
-    on_a.torque = Vec3(-ra * cx, -ra * cy, -ra * cz);
-    on_b.force = Vec3(f[0], f[1], f[2]);
-    on_b.torque = Vec3(-rb * cx, -rb * cy, -rb * cz);
+    if (c.overlap > k.max_fraction * std::min(sa.radius, sb.radius)) k.guard->report(p);
+    on_a.force = Vec3(-c.force[0], -c.force[1], -c.force[2]);
+    on_a.torque = Vec3(c.torque_a[0], c.torque_a[1], c.torque_a[2]);
+    on_b.force = Vec3(c.force[0], c.force[1], c.force[2]);
+    on_b.torque = Vec3(c.torque_b[0], c.torque_b[1], c.torque_b[2]);
   }
 }
 

@@ -1,4 +1,4 @@
-// Narrow phase for spheres against wall triangles.
+// Narrow phase for contact spheres (spheres, and the sub-spheres of clusters) against wall triangles.
 //
 // A sphere resting on a flat floor split into triangles, or rolling over the shared edge of two of them,
 // must feel one contact, not one per triangle. Three rules give that, in order:
@@ -20,10 +20,15 @@
 
 namespace polydem {
 
-// Writes each body's total wall force and torque into force[i], torque[i]. Bodies deeper than the
-// guard's fraction are reported by array index.
-void collide_sphere_wall(World& world, const std::vector<Wall>& walls, const NeighbourLists& lists,
-                         const ContactTable& table, double dt, const Parallelism& parallel,
+// At most this many walls in a scene (per-wall accumulators of cluster contacts live on the stack).
+inline constexpr std::size_t kMaxWalls = 64;
+
+// Writes each body's total wall force and torque into force[i], torque[i]. A sphere body sums its
+// touches; a cluster body takes, per wall, the mean (or sum, per `mode`) over its contact spheres'
+// touches with that wall. Bodies deeper than the guard's fraction are reported by array index.
+void collide_sphere_wall(World& world, const std::vector<Wall>& walls,
+                         const std::vector<ShapeTemplate>& templates, const NeighbourLists& lists,
+                         const ContactTable& table, MultiContact mode, double dt, const Parallelism& parallel,
                          std::vector<Vec3>& force, std::vector<Vec3>& torque, OverlapGuard& guard);
 
 }  // namespace polydem

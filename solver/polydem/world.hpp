@@ -20,6 +20,25 @@ struct SpherePairs {
   std::size_t size() const { return a.size(); }
 };
 
+// Body pairs where at least one body is a cluster: the contact is between their contact spheres, with
+// a tangential spring per sub-sphere pair (Hoehner et al. 2012, 2.2).
+struct SubSpring {
+  std::uint16_t sphere_a = 0, sphere_b = 0;  // contact-sphere indices in each template
+  Vec3 spring = Vec3::Zero();
+};
+inline constexpr int kMaxSubContacts = 12;
+struct SubSprings {
+  int count = 0;
+  std::array<SubSpring, kMaxSubContacts> items;
+};
+struct MultiSpherePairs {
+  std::vector<std::uint32_t> a, b;  // array indices, a < b
+  std::vector<SubSprings> springs;
+  std::size_t size() const { return a.size(); }
+};
+
+inline constexpr std::uint32_t kNoElements = 0xffffffffu;
+
 // One sphere-wall contact's history. The key names the wall feature (see sphere_wall.hpp) so a sphere
 // sliding across the triangles of one flat facet keeps its spring.
 struct WallSpring {
@@ -27,7 +46,7 @@ struct WallSpring {
   Vec3 spring = Vec3::Zero();
 };
 
-inline constexpr int kMaxWallContacts = 8;
+inline constexpr int kMaxWallContacts = 16;
 
 struct WallSprings {
   int count = 0;
@@ -41,21 +60,29 @@ struct World {
   // Per-body state.
   std::vector<BodyId> id;
   std::vector<int> template_index;
-  std::vector<double> radius;            // m (spheres)
+  std::vector<double> radius;            // m: bounding radius (the sphere radius for spheres)
   std::vector<double> mass;              // kg
   std::vector<double> inv_mass;          // 1/kg
-  std::vector<double> inv_inertia;       // 1/(kg m^2), isotropic (spheres)
+  std::vector<Vec3> inv_inertia;         // 1/(kg m^2), principal, body frame
+  std::vector<std::uint8_t> rotates;     // 0: rotation-free (spheres), the orientation is not integrated
   std::vector<Vec3> position;            // m, centre of mass
   std::vector<Quat> orientation;         // body to world
   std::vector<Vec3> velocity;            // m/s
   std::vector<Vec3> angular_velocity;    // rad/s, world frame
+  std::vector<Vec3> angular_momentum;    // kg m^2/s, world frame; the state of rotating bodies
   std::vector<Vec3> force;               // N, total including gravity, at the current time
   std::vector<Vec3> torque;              // N m, about the centre of mass, world frame
   std::vector<Vec3> contact_force;       // N, contacts only (written to frames)
   std::vector<std::uint8_t> discharged;  // passed the orifice plane; booked in the ledger
 
+  // World positions of the contact spheres of cluster bodies, refreshed after every drift:
+  // element_begin[i] indexes element_position for a cluster body, kNoElements for others.
+  std::vector<std::uint32_t> element_begin;
+  std::vector<Vec3> element_position;
+
   // Contact store.
   SpherePairs sphere_pairs;
+  MultiSpherePairs multi_pairs;
   std::vector<WallSprings> wall_springs;  // per body
 
   // Wall poses.

@@ -9,6 +9,7 @@ set(POLYDEM_SOLVER_TESTS
   determinism_test
   output_test
   hopper_smoke_test
+  cluster_dynamics_test
 )
 foreach(name IN LISTS POLYDEM_SOLVER_TESTS)
   add_executable(${name} ${name}.cpp)

@@ -1,0 +1,140 @@
+#include "polydem/multi_sphere.hpp"
+
+#include <algorithm>
+
+#include "polydem/error.hpp"
+#include "polydem/sphere_contact.hpp"
+
+namespace polydem {
+
+namespace {
+
+// A body's contact spheres as seen by the kernel.
+struct BodyElements {
+  const ShapeTemplate* shape;
+  const Vec3* centers;  // world positions, `count` of them
+  Vec3 position, velocity, omega;
+  std::size_t count;
+};
+
+BodyElements elements_of(const World& w, const std::vector<ShapeTemplate>& templates, std::uint32_t i) {
+  const ShapeTemplate& t = templates[w.template_index[i]];
+  const bool cluster = w.element_begin[i] != kNoElements;
+  return {&t,
+          cluster ? &w.element_position[w.element_begin[i]] : &w.position[i],
+          w.position[i],
+          w.velocity[i],
+          w.angular_velocity[i],
+          t.sphere_radii.size()};
+}
+
+// Indices of the contact spheres of `e` that reach into the bounding sphere of the other body.
+int prune(const BodyElements& e, const Vec3& other_center, double other_radius, std::uint16_t* out) {
+  int n = 0;
+  for (std::size_t k = 0; k < e.count; ++k) {
+    const double reach = e.shape->sphere_radii[k] + other_radius;
+    if ((e.centers[k] - other_center).squaredNorm() < reach * reach) out[n++] = static_cast<std::uint16_t>(k);
+  }
+  return n;
+}
+
+// Material velocity at a contact sphere's centre; exactly the body velocity for a sphere at the centre
+// of mass, so a single-sphere cluster matches a sphere bit for bit.
+Vec3 element_velocity(const BodyElements& e, std::size_t k, bool at_center) {
+  return at_center ? e.velocity : Vec3(e.velocity + e.omega.cross(e.centers[k] - e.position));
+}
+
+// Adds `v` to an accumulator that starts empty: the first term is copied, not added to zero, so a single
+// contact gives bitwise the value a sphere pair gives (0 + -0 would turn into +0).
+void accumulate(Vec3& sum, const Vec3& v, bool first) {
+  if (first) {
+    sum = v;
+  } else {
+    sum += v;
+  }
+}
+
+}  // namespace
+
+void pose_elements(World& w, const std::vector<ShapeTemplate>& templates, const Parallelism& parallel) {
+  parallel.parallel_for(w.body_count(), 256, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const std::uint32_t first = w.element_begin[i];
+      if (first == kNoElements) continue;
+      const ShapeTemplate& t = templates[w.template_index[i]];
+      const Mat3 r = w.orientation[i].toRotationMatrix();
+      for (std::size_t k = 0; k < t.sphere_centers.size(); ++k) {
+        const Vec3& c = t.sphere_centers[k];
+        w.element_position[first + k] = c.isZero(0.0) ? w.position[i] : Vec3(w.position[i] + r * c);
+      }
+    }
+  });
+}
+
+void collide_multi_sphere(World& w, const std::vector<ShapeTemplate>& templates, const ContactTable& table,
+                          MultiContact mode, double dt, const Parallelism& parallel, BodyContribution* out,
+                          OverlapGuard& guard) {
+  MultiSpherePairs& pairs = w.multi_pairs;
+  const double max_fraction = guard.max_fraction();
+  parallel.parallel_for(pairs.size(), 64, [&](std::size_t begin, std::size_t end) {
+    std::uint16_t cand_a[256], cand_b[256];
+    for (std::size_t p = begin; p < end; ++p) {
+      const std::uint32_t a = pairs.a[p], b = pairs.b[p];
+      const BodyElements ea = elements_of(w, templates, a);
+      const BodyElements eb = elements_of(w, templates, b);
+      const ContactCoefficients& coeff = table.between(w.template_index[a], w.template_index[b]);
+      const int na = prune(ea, eb.position, w.radius[b], cand_a);
+      const int nb = prune(eb, ea.position, w.radius[a], cand_b);
+      const SubSprings old = pairs.springs[p];
+      SubSprings& next = pairs.springs[p];
+      next.count = 0;
+      Vec3 force_b = Vec3::Zero(), torque_a = Vec3::Zero(), torque_b = Vec3::Zero();
+      int contacts = 0;
+      for (int ia = 0; ia < na; ++ia) {
+        const std::uint16_t ka = cand_a[ia];
+        const bool center_a = ea.shape->sphere_centers[ka].isZero(0.0);
+        const Vec3 va = element_velocity(ea, ka, center_a);
+        const SphereState sa{ea.centers[ka].data(), va.data(), ea.omega.data(), ea.shape->sphere_radii[ka]};
+        for (int ib = 0; ib < nb; ++ib) {
+          const std::uint16_t kb = cand_b[ib];
+          const double reach = sa.radius + eb.shape->sphere_radii[kb];
+          if ((eb.centers[kb] - ea.centers[ka]).squaredNorm() >= reach * reach) continue;
+          const bool center_b = eb.shape->sphere_centers[kb].isZero(0.0);
+          const Vec3 vb = element_velocity(eb, kb, center_b);
+          const SphereState sb{eb.centers[kb].data(), vb.data(), eb.omega.data(), eb.shape->sphere_radii[kb]};
+          Vec3 spring = Vec3::Zero();
+          for (int s = 0; s < old.count; ++s) {
+            if (old.items[s].sphere_a == ka && old.items[s].sphere_b == kb) spring = old.items[s].spring;
+          }
+          SphereContactForce c;
+          if (!sphere_contact(sa, sb, coeff, spring.data(), dt, c)) continue;
+          if (c.overlap > max_fraction * std::min(sa.radius, sb.radius)) guard.report(p);
+          if (next.count == kMaxSubContacts)
+            throw SimulationError("bodies " + std::to_string(w.id[a]) + " and " + std::to_string(w.id[b]) +
+                                  " touch at more than " + std::to_string(kMaxSubContacts) +
+                                  " sub-sphere pairs");
+          next.items[next.count++] = SubSpring{ka, kb, spring};
+          const Vec3 f(c.force[0], c.force[1], c.force[2]);
+          Vec3 ta(c.torque_a[0], c.torque_a[1], c.torque_a[2]);
+          Vec3 tb(c.torque_b[0], c.torque_b[1], c.torque_b[2]);
+          // Moments about the master bodies' centres of mass (eq. 4): lever x force plus the torque
+          // about the contact sphere's centre.
+          if (!center_a) ta += (ea.centers[ka] - ea.position).cross(-f);
+          if (!center_b) tb += (eb.centers[kb] - eb.position).cross(f);
+          accumulate(force_b, f, contacts == 0);
+          accumulate(torque_a, ta, contacts == 0);
+          accumulate(torque_b, tb, contacts == 0);
+          ++contacts;
+        }
+      }
+      if (mode == MultiContact::kMean && contacts > 1) {
+        const double inv = 1.0 / contacts;
+        force_b *= inv, torque_a *= inv, torque_b *= inv;
+      }
+      out[2 * p] = BodyContribution{-force_b, torque_a};
+      out[2 * p + 1] = BodyContribution{force_b, torque_b};
+    }
+  });
+}
+
+}  // namespace polydem
