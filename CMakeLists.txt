@@ -30,6 +30,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOGeom
 
 add_subdirectory(solver)
 add_subdirectory(postproc)
+add_subdirectory(tools)
 
 if(POLYDEM_BUILD_TESTS)
   enable_testing()

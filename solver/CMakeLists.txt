@@ -17,6 +17,10 @@ add_library(polydem
   polydem/sphere_sphere.cpp
   polydem/sphere_wall.cpp
   polydem/wall_mesh.cpp
+  polydem/polyhedron_shape.cpp
+  polydem/common_plane.cpp
+  polydem/contact_points.cpp
+  polydem/cluster_shape.cpp
 )
 target_include_directories(polydem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(polydem PRIVATE POLYDEM_VERSION="${PROJECT_VERSION}")

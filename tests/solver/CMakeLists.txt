@@ -10,6 +10,10 @@ set(POLYDEM_SOLVER_TESTS
   output_test
   hopper_smoke_test
   cluster_dynamics_test
+  polyhedron_shape_test
+  common_plane_test
+  contact_points_test
+  cluster_shape_test
 )
 foreach(name IN LISTS POLYDEM_SOLVER_TESTS)
   add_executable(${name} ${name}.cpp)

@@ -1,0 +1,495 @@
+// Common plane search against an exact brute force on random convex pairs, the separation step, and
+// degenerate configurations.
+//
+// The brute force is exact: for separated convex bodies the best normal is the direction of the closest
+// pair of features (vertex-vertex, edge-vertex, edge-edge or vertex-face), for overlapping ones a face
+// normal or an edge-edge cross product (separating-axis theorem). So max g over
+//   all face normals of A, minus all face normals of B, +-(e_A x e_B) for all edge pairs,
+//   all vertex-vertex directions and all edge-vertex shortest links (both ways)
+// is the maximum of g. A dense sampling of the sphere (Fibonacci lattice) checks the brute force itself:
+// it can only find lower values.
+#include "polydem/common_plane.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "polydem/random.hpp"
+
+namespace polydem {
+namespace {
+
+using Tris = std::vector<std::array<int, 3>>;
+
+const std::string kMeshes = std::string(POLYDEM_SOURCE_DIR) + "/meshes/";
+
+// Tolerance on FCP's gap against the brute force, relative to r_A + r_B: both evaluate g with the same
+// arithmetic at normals built from the same features, so they agree to rounding.
+constexpr double kFcpTolerance = 1e-10;
+
+Vec3 gaussian3(SplitMix64& rng) {
+  auto g = [&] {
+    const double u1 = 1.0 - rng.uniform(), u2 = rng.uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+  };
+  return Vec3(g(), g(), g());
+}
+
+Vec3 random_unit(SplitMix64& rng) {
+  return gaussian3(rng).normalized();
+}
+
+Mat3 random_rotation(SplitMix64& rng) {
+  const Vec3 a = gaussian3(rng);
+  const Vec3 b = gaussian3(rng);
+  Eigen::Vector4d q(a.x(), a.y(), a.z(), b.x());
+  q.normalize();
+  return Quat(q[0], q[1], q[2], q[3]).toRotationMatrix();
+}
+
+// Convex hull of points in general position by brute force: (i, j, k) is a face when every other point
+// lies strictly on one side. Unused (interior) points are dropped.
+PolyhedronShape random_hull(SplitMix64& rng, double size) {
+  const int n = 6 + static_cast<int>(rng.uniform() * 11);
+  const Vec3 axes(rng.uniform(0.5, 1.5), rng.uniform(0.5, 1.5), rng.uniform(0.5, 1.5));
+  std::vector<Vec3> p;
+  for (int i = 0; i < n; ++i) p.push_back(size * gaussian3(rng).cwiseProduct(axes));
+  Tris t;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      for (int k = j + 1; k < n; ++k) {
+        const Vec3 nn = (p[j] - p[i]).cross(p[k] - p[i]);
+        int pos = 0, neg = 0;
+        for (int m = 0; m < n; ++m) {
+          if (m == i || m == j || m == k) continue;
+          (nn.dot(p[m] - p[i]) > 0 ? pos : neg)++;
+        }
+        if (pos == 0) t.push_back({i, j, k});
+        if (neg == 0) t.push_back({i, k, j});
+      }
+  std::vector<int> index(n, -1);
+  std::vector<Vec3> used;
+  for (auto& tri : t)
+    for (int& v : tri) {
+      if (index[v] < 0) {
+        index[v] = static_cast<int>(used.size());
+        used.push_back(p[v]);
+      }
+      v = index[v];
+    }
+  return PolyhedronShape::from_triangles(used, t, "random hull");
+}
+
+// A random affine image (anisotropic scale between rotations) of a shape: still convex, faces stay planar.
+PolyhedronShape random_affine(const PolyhedronShape& s, SplitMix64& rng) {
+  const Mat3 m = random_rotation(rng) *
+                 Vec3(rng.uniform(0.6, 1.4), rng.uniform(0.6, 1.4), rng.uniform(0.6, 1.4)).asDiagonal() *
+                 random_rotation(rng);
+  std::vector<Vec3> v;
+  for (const Vec3& x : s.vertices()) v.push_back(m * x);
+  Tris t;
+  for (int f = 0; f < s.face_count(); ++f) {
+    const auto loop = s.face_loop(f);
+    for (std::size_t k = 1; k + 1 < loop.size(); ++k) t.push_back({loop[0], loop[k], loop[k + 1]});
+  }
+  return PolyhedronShape::from_triangles(v, t, "affine " + s.label());
+}
+
+struct BruteForce {
+  Vec3 normal = Vec3::UnitZ();
+  double gap = -1e300;
+  double dense_gap = -1e300;
+};
+
+BruteForce brute_force(const PolyhedronView& a, const PolyhedronView& b) {
+  BruteForce r;
+  auto consider = [&](Vec3 n) {
+    const double len = n.norm();
+    if (!(len > 1e-300)) return;
+    n /= len;
+    const double g = common_plane_gap(a, b, n);
+    if (g > r.gap) {
+      r.gap = g;
+      r.normal = n;
+    }
+  };
+  for (int f = 0; f < a.shape->face_count(); ++f) consider(a.face_normal(f));
+  for (int f = 0; f < b.shape->face_count(); ++f) consider(-b.face_normal(f));
+  auto dir = [](const PolyhedronView& v, const PolyhedronEdge& e) {
+    return Vec3(v.vertices[e.vertices[1]] - v.vertices[e.vertices[0]]);
+  };
+  for (const PolyhedronEdge& ea : a.shape->edges())
+    for (const PolyhedronEdge& eb : b.shape->edges()) {
+      const Vec3 c = dir(a, ea).cross(dir(b, eb));
+      consider(c);
+      consider(-c);
+    }
+  for (const Vec3& x : a.vertices)
+    for (const Vec3& y : b.vertices) consider(y - x);
+  for (const PolyhedronEdge& ea : a.shape->edges()) {
+    const Vec3 d = dir(a, ea), x0 = a.vertices[ea.vertices[0]];
+    for (const Vec3& y : b.vertices) consider((y - x0) - ((y - x0).dot(d) / d.squaredNorm()) * d);
+  }
+  for (const PolyhedronEdge& eb : b.shape->edges()) {
+    const Vec3 d = dir(b, eb), y0 = b.vertices[eb.vertices[0]];
+    for (const Vec3& x : a.vertices) consider((y0 - x) - ((y0 - x).dot(d) / d.squaredNorm()) * d);
+  }
+  const int dense = 4000;
+  for (int i = 0; i < dense; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / dense;
+    const double rho = std::sqrt(1.0 - z * z), phi = i * kPi * (3.0 - std::sqrt(5.0));
+    r.dense_gap =
+        std::max(r.dense_gap, common_plane_gap(a, b, Vec3(rho * std::cos(phi), rho * std::sin(phi), z)));
+  }
+  return r;
+}
+
+enum class Placement { kSeparated, kTouching, kOverlapping };
+
+PolyhedronShape random_shape(SplitMix64& rng, const std::vector<PolyhedronShape>& paper) {
+  const double pick = rng.uniform();
+  if (pick < 0.5) return random_hull(rng, 0.006);
+  return random_affine(paper[static_cast<int>(rng.uniform() * 3)], rng);
+}
+
+struct Stats {
+  int pairs = 0, fcp_fail = 0;
+  double fcp_max_err = 0.0, cundall_max_err = 0.0;
+  long fcp_iterations = 0;
+  int fcp_max_iterations = 0;
+  long separation_rounds = 0;
+  int hist[5] = {0, 0, 0, 0, 0};
+  long cundall_iterations = 0;
+  double fcp_seconds = 0.0, cundall_seconds = 0.0, brute_seconds = 0.0;
+};
+
+class CommonPlaneRandom : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    paper_ = new std::vector<PolyhedronShape>{PolyhedronShape::read(kMeshes + "ps1.obj"),
+                                              PolyhedronShape::read(kMeshes + "ps2.obj"),
+                                              PolyhedronShape::read(kMeshes + "cube.obj")};
+  }
+  static void TearDownTestSuite() { delete paper_; }
+  static std::vector<PolyhedronShape>* paper_;
+};
+std::vector<PolyhedronShape>* CommonPlaneRandom::paper_ = nullptr;
+
+// Runs `count` random pairs of one placement class, checking FCP (cold start) and, where the brief's
+// stated tolerance applies, Cundall against the brute force.
+void run_random(Placement placement, int count, std::uint64_t first_seed,
+                const std::vector<PolyhedronShape>& paper, bool warm, Stats& st) {
+  using Clock = std::chrono::steady_clock;
+  CommonPlaneSettings fcp;
+  CommonPlaneSettings cun;
+  cun.method = CommonPlaneMethod::kCundall;
+  for (int k = 0; k < count; ++k) {
+    const std::uint64_t seed = first_seed + k;
+    SplitMix64 rng(seed);
+    const PolyhedronShape a = random_shape(rng, paper), b = random_shape(rng, paper);
+    const Mat3 ra = random_rotation(rng), rb = random_rotation(rng);
+    const Vec3 pa = 0.01 * gaussian3(rng);
+    const Vec3 u = random_unit(rng);
+    const double scale = a.bounding_radius() + b.bounding_radius();
+    std::vector<Vec3> sa, sb;
+    PolyhedronView va = make_polyhedron_view(a, pa, ra, sa);
+    // g(u) at B's centre pa: linear in the distance s along u.
+    PolyhedronView vb = make_polyhedron_view(b, pa, rb, sb);
+    const double g_at_zero = common_plane_gap(va, vb, u);
+    double target = 0.0;
+    switch (placement) {
+      case Placement::kSeparated:
+        target = rng.uniform(0.002, 0.3) * scale;
+        break;
+      case Placement::kOverlapping:
+        target = -rng.uniform(0.0005, 0.03) * scale;
+        break;
+      case Placement::kTouching:
+        target = rng.uniform(-0.02, 0.1) * scale;
+        break;
+    }
+    Vec3 pb = pa + (target - g_at_zero) * u;
+    vb = make_polyhedron_view(b, pb, rb, sb);
+    BruteForce bf = brute_force(va, vb);
+    if (placement == Placement::kOverlapping) {
+      for (int round = 0; bf.gap >= 0.0 && round < 20; ++round) {
+        pb -= (bf.gap + rng.uniform(0.0005, 0.03) * scale) * bf.normal;
+        vb = make_polyhedron_view(b, pb, rb, sb);
+        bf = brute_force(va, vb);
+      }
+    }
+    if (placement == Placement::kTouching) {
+      pb -= bf.gap * bf.normal;
+      vb = make_polyhedron_view(b, pb, rb, sb);
+      const auto t0 = Clock::now();
+      bf = brute_force(va, vb);
+      st.brute_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+      // The shift along the optimal axis makes the pair touch: the best gap is now zero.
+      ASSERT_NEAR(bf.gap, 0.0, 1e-12 * scale) << "seed " << seed;
+    }
+    ASSERT_GE(bf.gap, bf.dense_gap - 1e-15 * scale) << "brute force missed a normal, seed " << seed;
+    if (placement == Placement::kSeparated) {
+      ASSERT_GT(bf.gap, 0.0) << "seed " << seed;
+    }
+    if (placement == Placement::kOverlapping) {
+      ASSERT_LT(bf.gap, 0.0) << "seed " << seed;
+    }
+
+    CommonPlaneWarmStart ws;
+    if (warm) {
+      // A persisting contact: last step's normal, a little off (1 degree about a random axis).
+      ws.normal = Eigen::AngleAxisd(kPi / 180.0, random_unit(rng)) * bf.normal;
+      ws.gap = bf.gap;
+    }
+    const auto t0 = Clock::now();
+    const CommonPlane cp = find_common_plane(va, vb, fcp, warm ? &ws : nullptr);
+    st.fcp_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    const double err = bf.gap - cp.gap;
+    ++st.pairs;
+    st.fcp_max_err = std::max(st.fcp_max_err, std::abs(err) / scale);
+    st.fcp_iterations += cp.iterations;
+    st.fcp_max_iterations = std::max(st.fcp_max_iterations, cp.iterations);
+    st.separation_rounds += cp.separation_rounds;
+    EXPECT_TRUE(cp.normal.allFinite() && std::isfinite(cp.gap) && cp.point.allFinite()) << "seed " << seed;
+    EXPECT_NEAR(cp.normal.norm(), 1.0, 1e-14) << "seed " << seed;
+    EXPECT_NEAR(cp.gap, common_plane_gap(va, vb, cp.normal), 1e-15 * scale) << "seed " << seed;
+    if (std::abs(err) > kFcpTolerance * scale) {
+      ++st.fcp_fail;
+      ADD_FAILURE() << "FCP gap " << cp.gap << " vs brute force " << bf.gap << " (err " << err / scale
+                    << " of r_A + r_B) after " << cp.iterations << " rounds, seed " << seed;
+    }
+    const auto t1 = Clock::now();
+    const CommonPlane cc = find_common_plane(va, vb, cun, warm ? &ws : nullptr);
+    st.cundall_seconds += std::chrono::duration<double>(Clock::now() - t1).count();
+    const double cerr = (bf.gap - cc.gap) / scale;
+    st.cundall_max_err = std::max(st.cundall_max_err, cerr);
+    EXPECT_GE(cerr, -1e-15) << "Cundall beat the exact optimum, seed " << seed;
+    // A hill climb never ends below where it started.
+    const Vec3 start = warm ? ws.normal : Vec3((vb.position - va.position).normalized());
+    EXPECT_GE(cc.gap, common_plane_gap(va, vb, start)) << "Cundall went downhill, seed " << seed;
+    EXPECT_TRUE(cc.normal.allFinite() && std::isfinite(cc.gap)) << "seed " << seed;
+    for (int q = 0; q < 5; ++q)
+      if (cerr > std::pow(10.0, -2.0 * q - 2)) ++st.hist[q];
+    st.cundall_iterations += cc.iterations;
+  }
+}
+
+void print(const char* what, const Stats& st) {
+  std::printf(
+      "%s: %d pairs, FCP max |err| %.2e (r_A+r_B), mean rounds %.2f, max %d, mean separation rounds %.2f, "
+      "%.1f us/query; Cundall max err %.2e, %.1f us/query\n",
+      what, st.pairs, st.fcp_max_err, double(st.fcp_iterations) / st.pairs, st.fcp_max_iterations,
+      double(st.separation_rounds) / st.pairs, 1e6 * st.fcp_seconds / st.pairs, st.cundall_max_err,
+      1e6 * st.cundall_seconds / st.pairs);
+  std::printf("  Cundall err > 1e-2: %d, >1e-4: %d, >1e-6: %d, >1e-8 %d, >1e-10 %d; mean rounds %.1f\n",
+              st.hist[0], st.hist[1], st.hist[2], st.hist[3], st.hist[4],
+              double(st.cundall_iterations) / st.pairs);
+}
+
+TEST_F(CommonPlaneRandom, SeparatedPairsNewContact) {
+  Stats st;
+  run_random(Placement::kSeparated, 400, 1000, *paper_, false, st);
+  print("separated, cold", st);
+  EXPECT_EQ(st.fcp_fail, 0);
+}
+
+TEST_F(CommonPlaneRandom, TouchingPairsNewContact) {
+  Stats st;
+  run_random(Placement::kTouching, 300, 2000, *paper_, false, st);
+  print("touching, cold", st);
+  EXPECT_EQ(st.fcp_fail, 0);
+}
+
+TEST_F(CommonPlaneRandom, OverlappingPairsNewContact) {
+  Stats st;
+  run_random(Placement::kOverlapping, 400, 3000, *paper_, false, st);
+  print("overlapping, cold", st);
+  EXPECT_EQ(st.fcp_fail, 0);
+}
+
+TEST_F(CommonPlaneRandom, OverlappingPairsWarmStart) {
+  Stats st;
+  run_random(Placement::kOverlapping, 300, 4000, *paper_, true, st);
+  print("overlapping, warm", st);
+  EXPECT_EQ(st.fcp_fail, 0);
+}
+
+// --- Deterministic and degenerate configurations -------------------------------------------------------
+
+class CommonPlaneFixed : public ::testing::Test {
+ protected:
+  double half() const { return cube_.vertices()[0].cwiseAbs().x(); }  // half the edge, m
+  PolyhedronView view(const Vec3& p, const Mat3& r, std::vector<Vec3>& scratch) const {
+    return make_polyhedron_view(cube_, p, r, scratch);
+  }
+  static CommonPlaneSettings cundall() {
+    CommonPlaneSettings s;
+    s.method = CommonPlaneMethod::kCundall;
+    return s;
+  }
+  PolyhedronShape cube_ = PolyhedronShape::read(kMeshes + "cube.obj");
+  std::vector<Vec3> sa_, sb_;
+};
+
+// Rotation taking the cube's (1, 1, 1) corner to +z (and so (-1, -1, -1) to -z).
+Mat3 corner_up() {
+  return Quat::FromTwoVectors(Vec3(1, 1, 1).normalized(), Vec3::UnitZ()).toRotationMatrix();
+}
+
+void expect_sane(const CommonPlane& cp, const PolyhedronView& a, const PolyhedronView& b) {
+  EXPECT_TRUE(cp.normal.allFinite());
+  EXPECT_TRUE(std::isfinite(cp.gap));
+  EXPECT_TRUE(cp.point.allFinite());
+  EXPECT_NEAR(cp.normal.norm(), 1.0, 1e-14);
+  const double scale = a.shape->bounding_radius() + b.shape->bounding_radius();
+  EXPECT_NEAR(cp.gap, common_plane_gap(a, b, cp.normal), 1e-15 * scale);
+  // The plane sits midway: A's extreme is gap/2 below it, B's gap/2 above.
+  double max_a = -1e300, min_b = 1e300;
+  for (const Vec3& x : a.vertices) max_a = std::max(max_a, cp.normal.dot(x) - cp.offset());
+  for (const Vec3& y : b.vertices) min_b = std::min(min_b, cp.normal.dot(y) - cp.offset());
+  EXPECT_NEAR(max_a, -0.5 * cp.gap, 1e-15 * scale);
+  EXPECT_NEAR(min_b, 0.5 * cp.gap, 1e-15 * scale);
+}
+
+TEST_F(CommonPlaneFixed, ParallelFacesAlignedCubes) {
+  // Face to face, edges parallel, vertices opposite each other: every candidate type ties.
+  const double a = half();
+  for (double gap : {1e-3 * a, 0.0, -1e-3 * a, -0.2 * a}) {
+    const PolyhedronView va = view(Vec3::Zero(), Mat3::Identity(), sa_);
+    const PolyhedronView vb = view(Vec3(2 * a + gap, 0, 0), Mat3::Identity(), sb_);
+    for (const CommonPlaneSettings& s : {CommonPlaneSettings{}, cundall()}) {
+      const CommonPlane cp = find_common_plane(va, vb, s);
+      expect_sane(cp, va, vb);
+      EXPECT_NEAR(cp.gap, gap, 1e-15 * a) << "gap " << gap;
+      EXPECT_NEAR(cp.normal.x(), 1.0, 1e-15) << "gap " << gap;
+      EXPECT_NEAR(cp.point.x(), a + 0.5 * gap, 1e-15 * a) << "gap " << gap;
+    }
+  }
+}
+
+TEST_F(CommonPlaneFixed, CoincidentBodies) {
+  // Same place, same orientation: the centroid line has no direction; the overlap is a full edge.
+  const PolyhedronView va = view(Vec3::Zero(), Mat3::Identity(), sa_);
+  const PolyhedronView vb = view(Vec3::Zero(), Mat3::Identity(), sb_);
+  for (const CommonPlaneSettings& s : {CommonPlaneSettings{}, cundall()}) {
+    const CommonPlane cp = find_common_plane(va, vb, s);
+    expect_sane(cp, va, vb);
+    EXPECT_NEAR(cp.gap, -2 * half(), 1e-15 * half());
+  }
+}
+
+TEST_F(CommonPlaneFixed, CoincidentCornersTouching) {
+  // Corner on corner, exactly touching: p = q, so the bisector of pq has no direction.
+  const double r = cube_.bounding_radius();
+  const PolyhedronView va = view(Vec3::Zero(), corner_up(), sa_);
+  const Mat3 twist = Eigen::AngleAxisd(0.3, Vec3::UnitZ()).toRotationMatrix();
+  const PolyhedronView vb = view(Vec3(0, 0, 2 * r), twist * corner_up(), sb_);
+  ASSERT_NEAR((va.vertices[7] - vb.vertices[0]).norm(), 0.0, 1e-17);
+  for (const CommonPlaneSettings& s : {CommonPlaneSettings{}, cundall()}) {
+    const CommonPlane cp = find_common_plane(va, vb, s);
+    expect_sane(cp, va, vb);
+    EXPECT_NEAR(cp.gap, 0.0, 1e-15 * r);
+    EXPECT_NEAR(cp.point.z(), r, 1e-15 * r);
+  }
+}
+
+TEST_F(CommonPlaneFixed, CrossedEdgesTouching) {
+  // A's top edge along x, B's bottom edge along y, just touching at the origin: the optimum is e_A x e_B.
+  const double a = half();
+  const Mat3 ra = Eigen::AngleAxisd(kPi / 4, Vec3::UnitX()).toRotationMatrix();
+  const Mat3 rb = Eigen::AngleAxisd(kPi / 4, Vec3::UnitY()).toRotationMatrix();
+  const double d = a * std::sqrt(2.0);  // centre to edge
+  for (double gap : {0.0, 1e-4 * a, -1e-3 * a}) {
+    const PolyhedronView va = view(Vec3(0, 0, -d), ra, sa_);
+    const PolyhedronView vb = view(Vec3(0, 0, d + gap), rb, sb_);
+    for (const CommonPlaneSettings& s : {CommonPlaneSettings{}, cundall()}) {
+      const CommonPlane cp = find_common_plane(va, vb, s);
+      expect_sane(cp, va, vb);
+      EXPECT_NEAR(cp.gap, gap, 1e-15 * a);
+      EXPECT_NEAR(cp.normal.z(), 1.0, 1e-15);
+    }
+  }
+}
+
+TEST_F(CommonPlaneFixed, CundallConvergesWhereTheOptimumIsSmooth) {
+  // Corner facing corner with a lateral offset: the only active pair near the optimum is the two corners,
+  // so g(n) = |q - p| cos(angle to q - p) is smooth there and the compass search must end within its
+  // angular resolution: error <= |q - p| (1 - cos k_min) < |q - p| k_min^2 (stated tolerance).
+  const double r = cube_.bounding_radius();
+  const PolyhedronView va = view(Vec3::Zero(), corner_up(), sa_);
+  const Mat3 twist = Eigen::AngleAxisd(0.7, Vec3::UnitZ()).toRotationMatrix();
+  const PolyhedronView vb = view(Vec3(0.1 * r, 0.05 * r, 2.2 * r), twist * corner_up(), sb_);
+  const double dist = (vb.vertices[0] - va.vertices[7]).norm();
+  const BruteForce bf = brute_force(va, vb);
+  ASSERT_NEAR(bf.gap, dist, 1e-15 * r);  // the construction really is corner-corner
+  const CommonPlaneSettings s = cundall();
+  const CommonPlane cp = find_common_plane(va, vb, s);
+  const double k_min = std::tan(s.cundall_min_angle);
+  EXPECT_LE(dist - cp.gap, dist * k_min * k_min);
+  EXPECT_GE(dist - cp.gap, -1e-15 * r);
+  std::printf("Cundall corner-corner: error %.2e of the gap after %d rounds\n", (dist - cp.gap) / dist,
+              cp.iterations);
+  // FCP takes the bisector of the closest corners: exact.
+  const CommonPlane f = find_common_plane(va, vb, CommonPlaneSettings{});
+  EXPECT_NEAR(f.gap, dist, 1e-15 * r);
+}
+
+TEST_F(CommonPlaneFixed, WarmStartAtTheAnswerTakesOneRound) {
+  const double a = half();
+  const Mat3 ra = Eigen::AngleAxisd(0.2, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  const PolyhedronView va = view(Vec3::Zero(), ra, sa_);
+  const PolyhedronView vb = view(Vec3(2.5 * a, 0.3 * a, 0.1 * a), Mat3::Identity(), sb_);
+  const CommonPlane cold = find_common_plane(va, vb, CommonPlaneSettings{});
+  const CommonPlaneWarmStart warm{cold.normal, cold.gap};
+  const CommonPlane hot = find_common_plane(va, vb, CommonPlaneSettings{}, &warm);
+  EXPECT_EQ(hot.iterations, 1);
+  EXPECT_EQ(hot.gap, cold.gap);
+  EXPECT_GT(cold.iterations, 1);
+}
+
+TEST_F(CommonPlaneFixed, SeparationGrowsUntilReallyApart) {
+  const double a = half();
+  const Mat3 ra = Eigen::AngleAxisd(0.4, Vec3(1, -2, 1).normalized()).toRotationMatrix();
+  const PolyhedronView va = view(Vec3::Zero(), ra, sa_);
+  const PolyhedronView vb = view(Vec3(1.9 * a, 0.2 * a, 0), Mat3::Identity(), sb_);
+  const Vec3 n0 = Vec3(1, 0.1, 0).normalized();
+  const double g0 = common_plane_gap(va, vb, n0);
+  ASSERT_LT(g0, 0.0);
+  CommonPlaneSettings s;
+  // Nezami's tran = a previous gap that is too small: the kappa loop must take over.
+  const double small = 1e-3 * -g0;
+  const Separation sep = separate_along(va, vb, n0, small, s);
+  EXPECT_GT(sep.rounds, 1);
+  EXPECT_NEAR(sep.translation, small * std::pow(s.separation_growth, sep.rounds - 1),
+              1e-12 * sep.translation);
+  // Really separated: with B moved by tran n0, every vertex of A is below and every vertex of B above the
+  // midway plane of normal n0.
+  double max_a = -1e300, min_b = 1e300;
+  for (const Vec3& x : va.vertices) max_a = std::max(max_a, n0.dot(x));
+  for (const Vec3& y : vb.vertices) min_b = std::min(min_b, n0.dot(y + sep.translation * n0));
+  const double mid = 0.5 * (max_a + min_b);
+  for (const Vec3& x : va.vertices) EXPECT_LT(n0.dot(x), mid);
+  for (const Vec3& y : vb.vertices) EXPECT_GT(n0.dot(y + sep.translation * n0), mid);
+  // Just enough: one growth step less would not have separated them.
+  EXPECT_LE(g0 + sep.translation / s.separation_growth, 0.0);
+  // A larger kappa takes fewer rounds.
+  s.separation_growth = 4.0;
+  EXPECT_LT(separate_along(va, vb, n0, small, s).rounds, sep.rounds);
+  // Already separated along n0: nothing to do.
+  const PolyhedronView far = view(Vec3(3 * a, 0, 0), Mat3::Identity(), sb_);
+  EXPECT_EQ(separate_along(va, far, Vec3::UnitX(), small, s).rounds, 0);
+}
+
+TEST_F(CommonPlaneFixed, ViewReusesScratch) {
+  std::vector<Vec3> scratch(cube_.vertex_count());
+  const Vec3* data = scratch.data();
+  const PolyhedronView v = view(Vec3(1, 2, 3), corner_up(), scratch);
+  EXPECT_EQ(scratch.data(), data);
+  EXPECT_EQ(v.vertices.data(), data);
+  EXPECT_TRUE(v.vertices[3].isApprox(Vec3(1, 2, 3) + corner_up() * cube_.vertices()[3], 1e-15));
+}
+
+}  // namespace
+}  // namespace polydem
