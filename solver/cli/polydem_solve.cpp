@@ -102,6 +102,9 @@ int main(int argc, char** argv) {
   try {
     polydem::Scene scene = polydem::load_scene(scene_path, overrides);
     const std::size_t bodies = scene.bodies.size();
+    if (!quiet) {
+      for (const std::string& note : scene.notes) std::cerr << "polydem-solve: " << note << "\n";
+    }
     polydem::Solver solver(std::move(scene), vm["threads"].as<int>());
     polydem::prepare_output_directory(options.output_directory, options.overwrite);
     if (!quiet) {

@@ -36,10 +36,13 @@ bool BroadPhase::needs_rebuild(const World& world) const {
     const double moved_sq = (world.position[i] - reference_position_[i]).squaredNorm();
     if (moved_sq > limit_sq) return true;
     if (!world.rotates[i]) continue;
-    // A rotating body's contact spheres move by up to (bounding radius x rotation angle) more.
-    const double cos_half = std::min(1.0, std::abs(world.orientation[i].dot(reference_orientation_[i])));
-    const double angle = 2.0 * std::acos(cos_half);
-    if (std::sqrt(moved_sq) + world.radius[i] * angle > limit) return true;
+    // A rotating body's contact spheres move by up to the chord 2 R sin(theta/2) more, and for unit
+    // quaternions of the same hemisphere 2 sin(theta/2) <= 2 |q - q0|: a bound without trigonometry.
+    const Quat& q = world.orientation[i];
+    const Quat& q0 = reference_orientation_[i];
+    const double sign = q.dot(q0) < 0.0 ? -1.0 : 1.0;
+    const double dq = (q.coeffs() - sign * q0.coeffs()).norm();
+    if (std::sqrt(moved_sq) + 2.0 * world.radius[i] * dq > limit) return true;
   }
   return false;
 }

@@ -1,5 +1,6 @@
 // Initial placement of the fill: a jittered cubic lattice inside the hopper, bottom layer first, so that
-// no two bodies overlap at t = 0 and the bed settles from a short drop.
+// no two bodies overlap at t = 0 (sites are a bounding diameter apart) and the bed settles from a short
+// drop. Bodies whose orientation matters get a uniformly random one.
 #pragma once
 
 #include <cstdint>
@@ -11,7 +12,12 @@
 
 namespace polydem {
 
+// Cubic: one site per spacing^3. Fcc (face-centred cubic): sqrt(2) times denser at the same
+// nearest-neighbour distance, which lets 15 kg of small bodies (CLS3, cubes) fit in the 1 m box.
+enum class FillLattice { kCubic, kFcc };
+
 struct FillSpec {
+  FillLattice lattice = FillLattice::kFcc;
   double mass = 15.0;  // kg; the body count is round(mass / body mass)
   std::uint64_t seed = 1;
   double spacing_factor = 1.1;  // lattice spacing / body diameter, > 1

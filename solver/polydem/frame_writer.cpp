@@ -66,7 +66,12 @@ void write_grid(const std::filesystem::path& path, vtkUnstructuredGrid* grid) {
 
 void write_particles_vtu(const std::filesystem::path& path, const Solver& solver) {
   const World& w = solver.world();
-  const std::size_t n = w.body_count();
+  const std::vector<ShapeTemplate>& templates = solver.scene().templates;
+  const std::size_t bodies = w.body_count();
+  // One point per contact sphere: a sphere is one, a cluster its sub-spheres (at their world positions),
+  // so ParaView's Glyph filter scaled by `radius` draws the real geometry.
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < bodies; ++i) n += templates[w.template_index[i]].sphere_radii.size();
   vtkNew<vtkUnstructuredGrid> grid;
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
@@ -86,20 +91,25 @@ void write_particles_vtu(const std::filesystem::path& path, const Solver& solver
   auto omega = vector_array(c::kAngularVelocity, n);
   auto force = vector_array(c::kForce, n);
   vtkNew<vtkCellArray> cells;
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto k = static_cast<vtkIdType>(i);
-    points->SetPoint(k, w.position[i].data());
-    id->SetValue(k, w.id[i]);
-    templ->SetValue(k, w.template_index[i]);
-    mass->SetValue(k, w.mass[i]);
-    radius->SetValue(k, w.radius[i]);
-    bounding->SetValue(k, w.radius[i]);
-    center->SetTuple(k, w.position[i].data());
-    velocity->SetTuple(k, w.velocity[i].data());
-    vz->SetValue(k, w.velocity[i].z());
-    omega->SetTuple(k, w.angular_velocity[i].data());
-    force->SetTuple(k, w.contact_force[i].data());
-    cells->InsertNextCell(1, &k);
+  vtkIdType k = 0;
+  for (std::size_t i = 0; i < bodies; ++i) {
+    const ShapeTemplate& t = templates[w.template_index[i]];
+    for (std::size_t e = 0; e < t.sphere_radii.size(); ++e, ++k) {
+      const Vec3& p =
+          w.element_begin[i] == kNoElements ? w.position[i] : w.element_position[w.element_begin[i] + e];
+      points->SetPoint(k, p.data());
+      id->SetValue(k, w.id[i]);
+      templ->SetValue(k, w.template_index[i]);
+      mass->SetValue(k, w.mass[i]);
+      radius->SetValue(k, t.sphere_radii[e]);
+      bounding->SetValue(k, w.radius[i]);
+      center->SetTuple(k, w.position[i].data());
+      velocity->SetTuple(k, w.velocity[i].data());
+      vz->SetValue(k, w.velocity[i].z());
+      omega->SetTuple(k, w.angular_velocity[i].data());
+      force->SetTuple(k, w.contact_force[i].data());
+      cells->InsertNextCell(1, &k);
+    }
   }
   grid->SetPoints(points);
   grid->SetCells(VTK_VERTEX, cells);

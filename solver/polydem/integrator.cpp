@@ -14,17 +14,19 @@ Vec3 angular_velocity_of(const Quat& orientation, const Vec3& angular_momentum, 
 void rotate_free(Quat& orientation, const Vec3& angular_momentum, const Vec3& inv_inertia, double dt) {
   Vec3 pi = orientation.conjugate() * angular_momentum;  // body-frame angular momentum
   auto about = [&](int k, double h) {
-    // The body turns by phi about its axis k; seen from the body, L turns by -phi.
-    const double phi = h * pi[k] * inv_inertia[k];
+    // The body turns about its axis k; seen from the body, L turns the other way. The turn is the
+    // Cayley form of exp(h w_k): an exact rotation, by 2 atan(h w_k / 2) instead of h w_k (an O(h^3)
+    // difference), so |L| and the energy stay exact while no sine or cosine is evaluated.
+    const double t = 0.5 * h * pi[k] * inv_inertia[k];  // tan of half the turn
+    const double inv = 1.0 / (1.0 + t * t);
+    const double c = (1.0 - t * t) * inv, s = 2.0 * t * inv;
     const int i = (k + 1) % 3, j = (k + 2) % 3;
-    const double c = std::cos(phi), s = std::sin(phi);
     const double pi_i = pi[i], pi_j = pi[j];
     pi[i] = c * pi_i + s * pi_j;
     pi[j] = -s * pi_i + c * pi_j;
-    const double hc = std::cos(0.5 * phi), hs = std::sin(0.5 * phi);
-    Quat turn(hc, 0.0, 0.0, 0.0);
-    turn.vec()[k] = hs;
-    orientation = orientation * turn;
+    Quat turn(1.0, 0.0, 0.0, 0.0);
+    turn.vec()[k] = t;
+    orientation = orientation * turn;  // normalised once at the end
   };
   const double half = 0.5 * dt;
   about(0, half);

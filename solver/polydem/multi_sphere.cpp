@@ -80,12 +80,23 @@ void collide_multi_sphere(World& w, const std::vector<ShapeTemplate>& templates,
     std::uint16_t cand_a[256], cand_b[256];
     for (std::size_t p = begin; p < end; ++p) {
       const std::uint32_t a = pairs.a[p], b = pairs.b[p];
+      // Bounding spheres first: most candidate pairs do not touch.
+      const double reach = w.radius[a] + w.radius[b];
+      if ((w.position[b] - w.position[a]).squaredNorm() >= reach * reach) {
+        pairs.springs[p].count = 0;
+        out[2 * p] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
+        out[2 * p + 1] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
+        continue;
+      }
       const BodyElements ea = elements_of(w, templates, a);
       const BodyElements eb = elements_of(w, templates, b);
       const ContactCoefficients& coeff = table.between(w.template_index[a], w.template_index[b]);
       const int na = prune(ea, eb.position, w.radius[b], cand_a);
       const int nb = prune(eb, ea.position, w.radius[a], cand_b);
-      const SubSprings old = pairs.springs[p];
+      // The previous springs, copied out only as far as they are used.
+      SubSpring old[kMaxSubContacts];
+      const int old_count = pairs.springs[p].count;
+      std::copy_n(pairs.springs[p].items.begin(), old_count, old);
       SubSprings& next = pairs.springs[p];
       next.count = 0;
       Vec3 force_b = Vec3::Zero(), torque_a = Vec3::Zero(), torque_b = Vec3::Zero();
@@ -97,14 +108,14 @@ void collide_multi_sphere(World& w, const std::vector<ShapeTemplate>& templates,
         const SphereState sa{ea.centers[ka].data(), va.data(), ea.omega.data(), ea.shape->sphere_radii[ka]};
         for (int ib = 0; ib < nb; ++ib) {
           const std::uint16_t kb = cand_b[ib];
-          const double reach = sa.radius + eb.shape->sphere_radii[kb];
-          if ((eb.centers[kb] - ea.centers[ka]).squaredNorm() >= reach * reach) continue;
+          const double touch = sa.radius + eb.shape->sphere_radii[kb];
+          if ((eb.centers[kb] - ea.centers[ka]).squaredNorm() >= touch * touch) continue;
           const bool center_b = eb.shape->sphere_centers[kb].isZero(0.0);
           const Vec3 vb = element_velocity(eb, kb, center_b);
           const SphereState sb{eb.centers[kb].data(), vb.data(), eb.omega.data(), eb.shape->sphere_radii[kb]};
           Vec3 spring = Vec3::Zero();
-          for (int s = 0; s < old.count; ++s) {
-            if (old.items[s].sphere_a == ka && old.items[s].sphere_b == kb) spring = old.items[s].spring;
+          for (int s = 0; s < old_count; ++s) {
+            if (old[s].sphere_a == ka && old[s].sphere_b == kb) spring = old[s].spring;
           }
           SphereContactForce c;
           if (!sphere_contact(sa, sb, coeff, spring.data(), dt, c)) continue;
@@ -126,6 +137,11 @@ void collide_multi_sphere(World& w, const std::vector<ShapeTemplate>& templates,
           accumulate(torque_b, tb, contacts == 0);
           ++contacts;
         }
+      }
+      if (contacts == 0) {
+        out[2 * p] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
+        out[2 * p + 1] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
+        continue;
       }
       if (mode == MultiContact::kMean && contacts > 1) {
         const double inv = 1.0 / contacts;

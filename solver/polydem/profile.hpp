@@ -22,8 +22,8 @@ struct StageProfile {
   long long neighbour_rebuilds = 0;
 
   double total() const {
-    return kick_drift + walls + sink + neighbours + sphere_sphere + sphere_wall + gather + kick + probe +
-           output;
+    return kick_drift + walls + elements + sink + neighbours + sphere_sphere + multi_sphere + sphere_wall +
+           gather + kick + probe + output;
   }
   // One line per stage with seconds and share of the total.
   std::string table() const;

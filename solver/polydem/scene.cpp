@@ -67,7 +67,7 @@ double effective_mass(const ShapeTemplate& t) {
   return std::min(t.mass, t.principal_inertia.minCoeff() / (lever * lever));
 }
 
-double check_time_step(const Scene& scene) {
+ShortestContact shortest_contact(const Scene& scene) {
   double shortest = std::numeric_limits<double>::infinity();
   std::string which;
   for (std::size_t a = 0; a < scene.templates.size(); ++a) {
@@ -83,6 +83,11 @@ double check_time_step(const Scene& scene) {
       if (tc < shortest) shortest = tc, which = ta.name + "-wall";
     }
   }
+  return {shortest, which};
+}
+
+double check_time_step(const Scene& scene) {
+  const auto [shortest, which] = shortest_contact(scene);
   const double steps = shortest / scene.time_step;
   if (steps < kMinStepsPerContact && !scene.allow_coarse_step) {
     std::ostringstream msg;
@@ -90,7 +95,7 @@ double check_time_step(const Scene& scene) {
         << " s resolves the shortest contact (" << which << ", t_c = " << shortest << " s) with only "
         << steps << " steps; at least " << kMinStepsPerContact
         << " are needed (dt <= " << shortest / kMinStepsPerContact
-        << " s), or set time.allow_coarse_step = true";
+        << " s), set time.dt = auto, or set time.allow_coarse_step = true";
     throw InputError(msg.str());
   }
   return shortest;

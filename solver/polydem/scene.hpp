@@ -40,6 +40,7 @@ struct ShapeTemplate {
   // True when orientation cannot matter: isotropic inertia and every contact sphere at the centre of
   // mass. Such bodies skip the rotation update, as spheres do.
   bool rotation_free = true;
+  std::string summary;  // what loading the template found (mass properties), for the log
 };
 
 ShapeTemplate make_sphere_template(std::string name, double radius, double density);
@@ -91,6 +92,8 @@ struct Scene {
   std::uint64_t seed = 1;
   // Every scene key with its resolved value, in file order, for run.json.
   std::vector<std::pair<std::string, std::string>> resolved;
+  // Things worth telling the user when the scene loads (template mass properties, ...).
+  std::vector<std::string> notes;
 };
 
 inline constexpr double kMinStepsPerContact = 20.0;
@@ -100,6 +103,15 @@ inline constexpr double kMinStepsPerContact = 20.0;
 double contact_duration(const ContactModel& model, double reduced_mass);
 // Dashpot coefficient c_n that gives the model's restitution for reduced mass m_eff (eq. E2).
 double normal_damping(const ContactModel& model, double reduced_mass);
+
+struct ShortestContact {
+  double duration;   // s
+  std::string pair;  // "sphere-wall", ...
+};
+ShortestContact shortest_contact(const Scene& scene);
+
+// time.dt = auto: this many steps per shortest contact.
+inline constexpr double kAutoStepsPerContact = 50.0;
 
 // Checks the scene's time step against the contact duration of the lightest pair (for rotating bodies
 // the rotational stiffness counts too: the mass is min(m, I_min / R^2)); throws InputError

@@ -13,6 +13,7 @@
 #include <map>
 #include <sstream>
 
+#include "polydem/cluster_shape.hpp"
 #include "polydem/error.hpp"
 #include "polydem/fill.hpp"
 #include "polydem/hopper_geometry.hpp"
@@ -39,7 +40,8 @@ const std::vector<KeySpec>& key_specs() {
   static const std::vector<KeySpec> specs = {
       {{"scene.units", "SI", "", "unit system of every value in the file; must be SI"}, KeyType::kText},
       {{"scene.description", "", "", "free text, echoed in run.json"}, KeyType::kText},
-      {{"time.dt", "1e-5", "s", "time step, > 0; checked against the shortest contact duration"},
+      {{"time.dt", "1e-5", "s",
+        "time step, > 0, or auto (shortest contact duration / 50); checked against the shortest contact"},
        KeyType::kReal,
        0,
        1,
@@ -94,8 +96,29 @@ const std::vector<KeySpec>& key_specs() {
        KeyType::kReal,
        0,
        kInf},
-      {{"particles.shape", "sphere", "", "particle shape: sphere"}, KeyType::kText},
-      {{"particles.diameter", "0.025", "m", "characteristic diameter d, > 0"}, KeyType::kReal, 0, kInf, true},
+      {{"particles.shape", "sphere", "",
+        "sphere, cls1, cls2, cls3 (clusters of 30/20/10 sub-spheres, meshes/clsN.clu) or cluster (file in "
+        "particles.shape_file)"},
+       KeyType::kText},
+      {{"particles.shape_file", "", "",
+        "cluster template (.clu) for shape = cluster, relative to the scene file"},
+       KeyType::kText},
+      {{"particles.mesh_dir", "../meshes", "",
+        "where the named shapes (cls1, ...) live, relative to the scene file"},
+       KeyType::kText},
+      {{"particles.shape_scale", "1.0", "-", "factor applied to template coordinates (clusters), > 0"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"particles.diameter", "0.025", "m", "sphere diameter d, > 0 (templates carry their own size)"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"particles.multi_contact", "mean", "",
+        "mean (Hoehner et al. eqs. 3-4) or sum of the forces of a body pair's contact points (clusters)"},
+       KeyType::kText},
       {{"particles.density", "950", "kg/m^3", "solid density, > 0"}, KeyType::kReal, 0, kInf, true},
       {{"particles.stiffness", "1e5", "N/m", "linear normal stiffness k_n particle-particle, > 0"},
        KeyType::kReal,
@@ -148,7 +171,9 @@ const std::vector<KeySpec>& key_specs() {
        KeyType::kInteger,
        0,
        9.007199254740992e15},
-      {{"fill.spacing_factor", "1.1", "-", "lattice spacing / bounding diameter, > 1"},
+      {{"fill.lattice", "fcc", "", "fcc (face-centred cubic) or cubic lattice of the initial sites"},
+       KeyType::kText},
+      {{"fill.spacing_factor", "1.1", "-", "nearest-neighbour lattice spacing / bounding diameter, > 1"},
        KeyType::kReal,
        1,
        10,
@@ -331,13 +356,31 @@ std::map<std::string, int> scan_lines(const std::string& text, const std::string
   return lines;
 }
 
+// A cluster template from a .clu file: mass properties of the union of its spheres, body frame on the
+// principal axes (cluster_shape.hpp).
+ShapeTemplate load_cluster_template(const std::string& path, const std::string& name, double density,
+                                    double scale) {
+  ClusterFile file = read_cluster_file(path);
+  for (SubSphere& s : file.spheres) s.centre *= scale, s.radius *= scale;
+  if (file.spheres.size() > 256) throw InputError(path + ": more than 256 sub-spheres are not supported");
+  const ClusterShape cluster(file.spheres, path);
+  std::vector<Vec3> centers;
+  std::vector<double> radii;
+  for (const SubSphere& s : cluster.spheres()) centers.push_back(s.centre), radii.push_back(s.radius);
+  ShapeTemplate t = make_cluster_template(name, std::move(centers), std::move(radii), density,
+                                          cluster.mass(density), cluster.principal_inertia(density));
+  t.summary = cluster.summary(density);
+  return t;
+}
+
 Scene build_scene(const Values& v, const std::string& label, const std::string& base_dir) {
   Scene scene;
   scene.source = label;
   if (v.raw("scene.units") != "SI")
     v.fail("scene.units", "only SI is supported, got '" + v.raw("scene.units") + "'");
 
-  scene.time_step = v.real("time.dt");
+  const bool auto_step = v.raw("time.dt") == "auto";
+  if (!auto_step) scene.time_step = v.real("time.dt");
   scene.end_time = v.real("time.end_time");
   scene.allow_coarse_step = v.boolean("time.allow_coarse_step");
   scene.gravity = v.vector("world.gravity");
@@ -367,11 +410,36 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
            "must be later than hopper.gate_open_start (" + v.raw("hopper.gate_open_start") + " s)");
 
   const std::string shape = v.raw("particles.shape");
-  if (shape != "sphere") v.fail("particles.shape", "unknown shape '" + shape + "'; supported: sphere");
   const double diameter = v.real("particles.diameter");
+  const double density = v.real("particles.density");
+  const std::string multi = v.raw("particles.multi_contact");
+  if (multi == "mean") {
+    scene.multi_contact = MultiContact::kMean;
+  } else if (multi == "sum") {
+    scene.multi_contact = MultiContact::kSum;
+  } else {
+    v.fail("particles.multi_contact", "expected mean or sum, got '" + multi + "'");
+  }
   if (diameter >= std::min(d.width, d.depth))
     v.fail("particles.diameter", "particles of " + v.raw("particles.diameter") + " m do not fit the hopper");
-  scene.templates.push_back(make_sphere_template("sphere", diameter / 2.0, v.real("particles.density")));
+  if (shape == "sphere") {
+    scene.templates.push_back(make_sphere_template("sphere", diameter / 2.0, density));
+  } else if (shape == "cls1" || shape == "cls2" || shape == "cls3" || shape == "cluster") {
+    std::filesystem::path file = shape == "cluster"
+                                     ? std::filesystem::path(v.raw("particles.shape_file"))
+                                     : std::filesystem::path(v.raw("particles.mesh_dir")) / (shape + ".clu");
+    if (file.empty()) v.fail("particles.shape_file", "shape = cluster needs a template file");
+    if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
+    try {
+      scene.templates.push_back(
+          load_cluster_template(file.string(), shape, density, v.real("particles.shape_scale")));
+    } catch (const InputError& e) {
+      v.fail(shape == "cluster" ? "particles.shape_file" : "particles.shape", e.what());
+    }
+    scene.notes.push_back(scene.templates.back().summary);
+  } else {
+    v.fail("particles.shape", "unknown shape '" + shape + "'; expected sphere, cls1, cls2, cls3 or cluster");
+  }
   const ShapeTemplate& shape_t = scene.templates.back();
 
   auto model = [&](const std::string& section) {
@@ -422,6 +490,13 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
   fill.mass = v.real("fill.mass");
   fill.seed = static_cast<std::uint64_t>(v.integer("fill.seed"));
   fill.spacing_factor = v.real("fill.spacing_factor");
+  if (v.raw("fill.lattice") == "fcc") {
+    fill.lattice = FillLattice::kFcc;
+  } else if (v.raw("fill.lattice") == "cubic") {
+    fill.lattice = FillLattice::kCubic;
+  } else {
+    v.fail("fill.lattice", "expected fcc or cubic, got '" + v.raw("fill.lattice") + "'");
+  }
   fill.jitter = v.real("fill.jitter");
   fill.clearance = v.real("fill.clearance");
   scene.seed = fill.seed;
@@ -433,6 +508,18 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
     v.fail("fill.mass", what.substr(what.find(": ") + 2));
   }
 
+  if (auto_step) {
+    const ShortestContact c = shortest_contact(scene);
+    scene.time_step = c.duration / kAutoStepsPerContact;
+    std::ostringstream note;
+    note << "time.dt = auto: " << scene.time_step << " s (shortest contact " << c.pair
+         << ", t_c = " << c.duration << " s, / " << kAutoStepsPerContact << ")";
+    scene.notes.push_back(note.str());
+    if (scene.output.frame_interval < scene.time_step)
+      v.fail("output.frame_interval", "must be at least time.dt");
+    if (scene.output.mass_interval < scene.time_step)
+      v.fail("output.mass_interval", "must be at least time.dt");
+  }
   for (const KeySpec& s : key_specs()) scene.resolved.emplace_back(s.key.name, v.raw(s.key.name));
   check_time_step(scene);
   return scene;

@@ -10,6 +10,7 @@ set(POLYDEM_SOLVER_TESTS
   output_test
   hopper_smoke_test
   cluster_dynamics_test
+  cluster_hopper_test
   polyhedron_shape_test
   common_plane_test
   contact_points_test

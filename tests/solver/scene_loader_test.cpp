@@ -111,7 +111,7 @@ TEST(SceneLoader, OutOfRangeValues) {
 TEST(SceneLoader, ParticlesThatDoNotFit) {
   const std::string e = error_of(design1_text(), {"fill.mass=100"});
   const long long needed = std::llround(100.0 / test::design1({}).templates[0].mass);
-  EXPECT_NE(e.find("--set fill.mass: 100 kg needs " + std::to_string(needed) + " bodies but the lattice"),
+  EXPECT_NE(e.find("--set fill.mass: 100 kg needs " + std::to_string(needed) + " bodies but the fcc lattice"),
             std::string::npos)
       << e;
 }
