@@ -1,5 +1,6 @@
-// bench-sphere-hopper: particle-steps per second of the design-1 sphere fill (settle + discharge) in
-// the engine alone: no frames, no mass record, as the LIGGGHTS deck runs without dumps.
+// bench-sphere-hopper: particle-steps per second of the design-1 fill (settle + discharge) in the engine
+// alone: no frames, no mass record, as the peer decks run without dumps. Any scene override applies, so
+// --set particles.shape=cls1 times the cluster fill.
 // Prints one machine-readable line, the stage profile and the cost per pair evaluation.
 #include <sys/resource.h>
 
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "polydem/error.hpp"
 #include "polydem/scene_loader.hpp"
 #include "polydem/solver.hpp"
 
@@ -37,24 +39,34 @@ int main(int argc, char** argv) {
   std::vector<std::string> overrides;
   if (vm.count("set")) overrides = vm["set"].as<std::vector<std::string>>();
   overrides.push_back("time.end_time=" + std::to_string(vm["end-time"].as<double>()));
-  polydem::Scene scene = polydem::load_scene(vm["scene"].as<std::string>(), overrides);
+  polydem::Scene scene;
+  try {
+    scene = polydem::load_scene(vm["scene"].as<std::string>(), overrides);
+  } catch (const polydem::InputError& e) {
+    std::cerr << "bench-sphere-hopper: " << e.what() << "\n";
+    return 2;
+  }
   if (vm.count("initial-csv")) {
     std::ofstream csv(vm["initial-csv"].as<std::string>());
     csv.precision(17);
-    csv << "x,y,z,radius\n";
+    // Orientation as a unit quaternion (body to world) for shapes whose orientation matters.
+    csv << "x,y,z,radius,qw,qx,qy,qz\n";
     for (const polydem::BodyInit& b : scene.bodies)
       csv << b.position.x() << "," << b.position.y() << "," << b.position.z() << ","
-          << scene.templates[b.template_index].radius << "\n";
+          << scene.templates[b.template_index].radius << "," << b.orientation.w() << "," << b.orientation.x() << ","
+          << b.orientation.y() << "," << b.orientation.z() << "\n";
   }
   const std::size_t initial = scene.bodies.size();
   polydem::Solver solver(std::move(scene), vm["threads"].as<int>());
   const auto steps = static_cast<std::int64_t>(std::llround(solver.scene().end_time / solver.scene().time_step));
-  double body_steps = 0.0, pair_evaluations = 0.0;
+  double body_steps = 0.0, pair_evaluations = 0.0, sub_contacts = 0.0;
   const auto start = std::chrono::steady_clock::now();
   for (std::int64_t k = 0; k < steps; ++k) {
     body_steps += static_cast<double>(solver.world().body_count());
     solver.step();
-    pair_evaluations += static_cast<double>(solver.world().sphere_pairs.size());
+    const polydem::World& w = solver.world();
+    pair_evaluations += static_cast<double>(w.sphere_pairs.size());
+    for (const polydem::SubSprings& s : w.multi_pairs.springs) sub_contacts += s.count;
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   rusage usage{};
@@ -62,10 +74,12 @@ int main(int argc, char** argv) {
   const polydem::StageProfile& p = solver.profile();
   std::printf(
       "polydem threads=%d steps=%lld particles_initial=%zu loop_seconds=%.3f particle_steps_per_s=%.4g "
-      "peak_rss_mb=%.1f particles_final=%zu pairs_per_body_step=%.2f ns_per_pair=%.2f hash=%016llx\n",
+      "peak_rss_mb=%.1f particles_final=%zu pairs_per_body_step=%.2f ns_per_pair=%.2f sub_contacts_per_body_step=%.2f "
+      "ns_per_sub_contact=%.2f hash=%016llx\n",
       solver.threads(), static_cast<long long>(steps), initial, seconds, body_steps / seconds,
       usage.ru_maxrss / 1024.0, solver.world().body_count(), pair_evaluations / body_steps,
-      1e9 * p.sphere_sphere / pair_evaluations, static_cast<unsigned long long>(solver.state_hash()));
+      pair_evaluations > 0 ? 1e9 * p.sphere_sphere / pair_evaluations : 0.0, sub_contacts / body_steps,
+      sub_contacts > 0 ? 1e9 * p.multi_sphere / sub_contacts : 0.0, static_cast<unsigned long long>(solver.state_hash()));
   std::printf("stage profile (%lld neighbour rebuilds):\n%s", p.neighbour_rebuilds, p.table().c_str());
   return 0;
 }

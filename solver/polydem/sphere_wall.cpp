@@ -125,12 +125,17 @@ void collide_sphere_wall(World& world, const std::vector<Wall>& walls,
       const ShapeTemplate& shape = templates[world.template_index[i]];
       const bool cluster = world.element_begin[i] != kNoElements;
       const ContactCoefficients& coeff = table.with_wall(world.template_index[i]);
-      const WallSprings old = springs;
-      WallSprings next;
+      // Copy out only the springs in use (see WallSpring).
+      WallSpring old[kMaxWallContacts];
+      const int old_count = springs.count;
+      std::copy_n(springs.items.begin(), old_count, old);
+      WallSprings& next = springs;
+      next.count = 0;
       // Spheres: every touch adds. Clusters: per wall, the mean over its contact points (eqs. 3-4).
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
       Vec3 wall_force[kMaxWalls], wall_torque[kMaxWalls];
-      int wall_contacts[kMaxWalls] = {};
+      int wall_contacts[kMaxWalls];
+      if (cluster) std::fill_n(wall_contacts, walls.size(), 0);
       for (std::size_t k = 0; k < shape.sphere_radii.size(); ++k) {
         const bool at_center = shape.sphere_centers[k].isZero(0.0);
         const Vec3& p = cluster ? world.element_position[world.element_begin[i] + k] : world.position[i];
@@ -150,8 +155,8 @@ void collide_sphere_wall(World& world, const std::vector<Wall>& walls,
           if (overlap > max_fraction * r) guard.report(i);
           const std::uint64_t key = tm.key | (static_cast<std::uint64_t>(k) << 56);
           Vec3 spring = Vec3::Zero();
-          for (int s = 0; s < old.count; ++s) {
-            if (old.items[s].key == key) spring = old.items[s].spring;
+          for (int s = 0; s < old_count; ++s) {
+            if (old[s].key == key) spring = old[s].spring;
           }
           const Vec3 v_contact = velocity + world.angular_velocity[i].cross(-r * normal);
           const Vec3 relative = v_contact - world.wall_velocity[tm.wall];
@@ -187,7 +192,6 @@ void collide_sphere_wall(World& world, const std::vector<Wall>& walls,
           }
         }
       }
-      springs = next;
       force[i] = f;
       torque[i] = t;
     }

@@ -22,9 +22,9 @@ struct SpherePairs {
 
 // Body pairs where at least one body is a cluster: the contact is between their contact spheres, with
 // a tangential spring per sub-sphere pair (Hoehner et al. 2012, 2.2).
-struct SubSpring {
-  std::uint16_t sphere_a = 0, sphere_b = 0;  // contact-sphere indices in each template
-  Vec3 spring = Vec3::Zero();
+struct SubSpring {  // trivially constructible, see WallSpring
+  std::uint16_t sphere_a, sphere_b;  // contact-sphere indices in each template
+  Vec3 spring;
 };
 inline constexpr int kMaxSubContacts = 12;
 struct SubSprings {
@@ -41,9 +41,11 @@ inline constexpr std::uint32_t kNoElements = 0xffffffffu;
 
 // One sphere-wall contact's history. The key names the wall feature (see sphere_wall.hpp) so a sphere
 // sliding across the triangles of one flat facet keeps its spring.
+// Trivially constructible on purpose: the fixed-size arrays below are created per body per step, and
+// default member initialisers would make that a kilobyte of stores.
 struct WallSpring {
-  std::uint64_t key = 0;
-  Vec3 spring = Vec3::Zero();
+  std::uint64_t key;
+  Vec3 spring;
 };
 
 inline constexpr int kMaxWallContacts = 16;

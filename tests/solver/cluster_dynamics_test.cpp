@@ -115,6 +115,28 @@ TEST(ClusterDynamics, RestingClusterSummedForceSharesTheLoad) {
   EXPECT_NEAR(overlap, expected, 0.01 * expected);
 }
 
+TEST(ClusterDynamics, MixedSceneSphereRestsOnCluster) {
+  // A sphere (template 1) comes to rest on a flat cluster (template 0) lying on the floor: the floor
+  // carries both weights, through the cluster, and the sphere sits on the cluster's sub-spheres.
+  Scene s = flat_cluster_on_floor(MultiContact::kMean);
+  s.templates.push_back(make_sphere_template("sphere", 0.005, 950.0));
+  BodyInit sphere;
+  sphere.template_index = 1;
+  sphere.position = Vec3(0.0, 0.0, 0.005 + 0.0105);
+  s.bodies.push_back(sphere);
+  Solver solver(s, 2);
+  for (int k = 0; k < 100000; ++k) solver.step();
+  const World& w = solver.world();
+  const double g = 9.81;
+  EXPECT_LT(w.velocity[1].norm(), 1e-6);
+  EXPECT_NEAR(w.contact_force[1].z(), w.mass[1] * g, 1e-6 * w.mass[1] * g);
+  // Cluster: floor pushes up with (m_c + m_s) g, the sphere pushes down with m_s g.
+  EXPECT_NEAR(w.contact_force[0].z(), w.mass[0] * g, 1e-6 * w.mass[0] * g);
+  EXPECT_EQ(w.multi_pairs.size(), 1u);
+  EXPECT_GT(w.multi_pairs.springs[0].count, 0);
+  EXPECT_GT(w.position[1].z(), w.position[0].z());
+}
+
 TEST(ClusterDynamics, DumbbellOverAnEdgeTipsTheRightWay) {
   // Platform x in [-0.1, 0]; the dumbbell's centre of mass is beyond the edge at x = 0, so after the
   // -x sphere lands on the platform the +x end goes down: positive rotation about y.
