@@ -13,7 +13,8 @@ namespace po = boost::program_options;
 
 int main(int argc, char** argv) {
   po::options_description desc("bench-contact-kernel [options]");
-  desc.add_options()("help,h", "show this help")("threads,t", po::value<int>()->default_value(1), "worker threads")(
+  desc.add_options()("help,h", "show this help")("threads,t", po::value<int>()->default_value(1),
+                                                 "worker threads")(
       "side", po::value<int>()->default_value(12), "FCC cells per side (4 bodies each)")(
       "steps", po::value<int>()->default_value(2000), "steps to time");
   po::variables_map vm;
@@ -42,7 +43,8 @@ int main(int argc, char** argv) {
         for (const polydem::Vec3& b : basis) {
           polydem::BodyInit body;
           body.position = a * (polydem::Vec3(i, j, k) + b);
-          body.velocity = polydem::Vec3(rng.uniform(-1e-3, 1e-3), rng.uniform(-1e-3, 1e-3), rng.uniform(-1e-3, 1e-3));
+          body.velocity =
+              polydem::Vec3(rng.uniform(-1e-3, 1e-3), rng.uniform(-1e-3, 1e-3), rng.uniform(-1e-3, 1e-3));
           s.bodies.push_back(body);
         }
   polydem::Solver solver(s, vm["threads"].as<int>());
@@ -54,7 +56,8 @@ int main(int argc, char** argv) {
   const double pairs = static_cast<double>(solver.world().sphere_pairs.size());
   const polydem::StageProfile& p = solver.profile();
   std::printf(
-      "contact-kernel threads=%d bodies=%.0f pairs=%.0f steps=%d particle_steps_per_s=%.4g ns_per_body_step=%.1f "
+      "contact-kernel threads=%d bodies=%.0f pairs=%.0f steps=%d particle_steps_per_s=%.4g "
+      "ns_per_body_step=%.1f "
       "ns_per_pair_sphere_sphere=%.2f ns_per_body_gather=%.2f\n",
       solver.threads(), n, pairs, steps, n * steps / seconds, 1e9 * seconds / (n * steps),
       1e9 * p.sphere_sphere / (pairs * steps), 1e9 * p.gather / (n * steps));

@@ -19,11 +19,13 @@ namespace po = boost::program_options;
 int main(int argc, char** argv) {
   po::options_description desc("bench-sphere-hopper [options]");
   desc.add_options()("help,h", "show this help")(
-      "scene", po::value<std::string>()->default_value(std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design1.cfg"),
+      "scene",
+      po::value<std::string>()->default_value(std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design1.cfg"),
       "scene file")("threads,t", po::value<int>()->default_value(1), "worker threads")(
       "end-time", po::value<double>()->default_value(2.5), "simulated time, s")(
       "set,s", po::value<std::vector<std::string>>()->composing(), "scene override section.key=value")(
-      "initial-csv", po::value<std::string>(), "also write the initial bodies as x,y,z,radius (for the peer deck)");
+      "initial-csv", po::value<std::string>(),
+      "also write the initial bodies as x,y,z,radius (for the peer deck)");
   po::variables_map vm;
   try {
     po::store(po::parse_command_line(argc, argv, desc), vm);
@@ -53,12 +55,13 @@ int main(int argc, char** argv) {
     csv << "x,y,z,radius,qw,qx,qy,qz\n";
     for (const polydem::BodyInit& b : scene.bodies)
       csv << b.position.x() << "," << b.position.y() << "," << b.position.z() << ","
-          << scene.templates[b.template_index].radius << "," << b.orientation.w() << "," << b.orientation.x() << ","
-          << b.orientation.y() << "," << b.orientation.z() << "\n";
+          << scene.templates[b.template_index].radius << "," << b.orientation.w() << "," << b.orientation.x()
+          << "," << b.orientation.y() << "," << b.orientation.z() << "\n";
   }
   const std::size_t initial = scene.bodies.size();
   polydem::Solver solver(std::move(scene), vm["threads"].as<int>());
-  const auto steps = static_cast<std::int64_t>(std::llround(solver.scene().end_time / solver.scene().time_step));
+  const auto steps =
+      static_cast<std::int64_t>(std::llround(solver.scene().end_time / solver.scene().time_step));
   double body_steps = 0.0, pair_evaluations = 0.0, sub_contacts = 0.0;
   const auto start = std::chrono::steady_clock::now();
   for (std::int64_t k = 0; k < steps; ++k) {
@@ -66,7 +69,7 @@ int main(int argc, char** argv) {
     solver.step();
     const polydem::World& w = solver.world();
     pair_evaluations += static_cast<double>(w.sphere_pairs.size());
-    for (const polydem::SubSprings& s : w.multi_pairs.springs) sub_contacts += s.count;
+    for (const polydem::SubSprings& s : w.multi_pairs.springs) sub_contacts += s.count();
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   rusage usage{};
@@ -74,12 +77,14 @@ int main(int argc, char** argv) {
   const polydem::StageProfile& p = solver.profile();
   std::printf(
       "polydem threads=%d steps=%lld particles_initial=%zu loop_seconds=%.3f particle_steps_per_s=%.4g "
-      "peak_rss_mb=%.1f particles_final=%zu pairs_per_body_step=%.2f ns_per_pair=%.2f sub_contacts_per_body_step=%.2f "
+      "peak_rss_mb=%.1f particles_final=%zu pairs_per_body_step=%.2f ns_per_pair=%.2f "
+      "sub_contacts_per_body_step=%.2f "
       "ns_per_sub_contact=%.2f hash=%016llx\n",
       solver.threads(), static_cast<long long>(steps), initial, seconds, body_steps / seconds,
       usage.ru_maxrss / 1024.0, solver.world().body_count(), pair_evaluations / body_steps,
       pair_evaluations > 0 ? 1e9 * p.sphere_sphere / pair_evaluations : 0.0, sub_contacts / body_steps,
-      sub_contacts > 0 ? 1e9 * p.multi_sphere / sub_contacts : 0.0, static_cast<unsigned long long>(solver.state_hash()));
+      sub_contacts > 0 ? 1e9 * p.multi_sphere / sub_contacts : 0.0,
+      static_cast<unsigned long long>(solver.state_hash()));
   std::printf("stage profile (%lld neighbour rebuilds):\n%s", p.neighbour_rebuilds, p.table().c_str());
   return 0;
 }

@@ -78,12 +78,13 @@ void collide_multi_sphere(World& w, const std::vector<ShapeTemplate>& templates,
   const double max_fraction = guard.max_fraction();
   parallel.parallel_for(pairs.size(), 64, [&](std::size_t begin, std::size_t end) {
     std::uint16_t cand_a[256], cand_b[256];
+    thread_local std::vector<SubSpring> fresh;
     for (std::size_t p = begin; p < end; ++p) {
       const std::uint32_t a = pairs.a[p], b = pairs.b[p];
       // Bounding spheres first: most candidate pairs do not touch.
       const double reach = w.radius[a] + w.radius[b];
       if ((w.position[b] - w.position[a]).squaredNorm() >= reach * reach) {
-        pairs.springs[p].count = 0;
+        pairs.springs[p].items.clear();
         out[2 * p] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
         out[2 * p + 1] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
         continue;
@@ -93,12 +94,11 @@ void collide_multi_sphere(World& w, const std::vector<ShapeTemplate>& templates,
       const ContactCoefficients& coeff = table.between(w.template_index[a], w.template_index[b]);
       const int na = prune(ea, eb.position, w.radius[b], cand_a);
       const int nb = prune(eb, ea.position, w.radius[a], cand_b);
-      // The previous springs, copied out only as far as they are used.
-      SubSpring old[kMaxSubContacts];
-      const int old_count = pairs.springs[p].count;
-      std::copy_n(pairs.springs[p].items.begin(), old_count, old);
-      SubSprings& next = pairs.springs[p];
-      next.count = 0;
+      // The previous springs are read from the pair's list; the new ones collect in a scratch list that
+      // replaces it at the end (assign keeps the capacity).
+      const std::vector<SubSpring>& old = pairs.springs[p].items;
+      const int old_count = static_cast<int>(old.size());
+      fresh.clear();
       Vec3 force_b = Vec3::Zero(), torque_a = Vec3::Zero(), torque_b = Vec3::Zero();
       int contacts = 0;
       for (int ia = 0; ia < na; ++ia) {
@@ -120,11 +120,7 @@ void collide_multi_sphere(World& w, const std::vector<ShapeTemplate>& templates,
           SphereContactForce c;
           if (!sphere_contact(sa, sb, coeff, spring.data(), dt, c)) continue;
           if (c.overlap > max_fraction * std::min(sa.radius, sb.radius)) guard.report(p);
-          if (next.count == kMaxSubContacts)
-            throw SimulationError("bodies " + std::to_string(w.id[a]) + " and " + std::to_string(w.id[b]) +
-                                  " touch at more than " + std::to_string(kMaxSubContacts) +
-                                  " sub-sphere pairs");
-          next.items[next.count++] = SubSpring{ka, kb, spring};
+          fresh.push_back(SubSpring{ka, kb, spring});
           const Vec3 f(c.force[0], c.force[1], c.force[2]);
           Vec3 ta(c.torque_a[0], c.torque_a[1], c.torque_a[2]);
           Vec3 tb(c.torque_b[0], c.torque_b[1], c.torque_b[2]);
@@ -138,6 +134,7 @@ void collide_multi_sphere(World& w, const std::vector<ShapeTemplate>& templates,
           ++contacts;
         }
       }
+      pairs.springs[p].items.assign(fresh.begin(), fresh.end());
       if (contacts == 0) {
         out[2 * p] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
         out[2 * p + 1] = BodyContribution{Vec3::Zero(), Vec3::Zero()};

@@ -41,7 +41,7 @@ const std::vector<KeySpec>& key_specs() {
       {{"scene.units", "SI", "", "unit system of every value in the file; must be SI"}, KeyType::kText},
       {{"scene.description", "", "", "free text, echoed in run.json"}, KeyType::kText},
       {{"time.dt", "1e-5", "s",
-        "time step, > 0, or auto (shortest contact duration / 50); checked against the shortest contact"},
+        "time step, > 0, or auto (at most the shortest contact duration / 50, dividing output.mass_interval)"},
        KeyType::kReal,
        0,
        1,
@@ -510,7 +510,9 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
 
   if (auto_step) {
     const ShortestContact c = shortest_contact(scene);
-    scene.time_step = c.duration / kAutoStepsPerContact;
+    // At most t_c / 50, and a whole fraction of the mass interval so records and frames fall on steps.
+    const double interval = scene.output.mass_interval;
+    scene.time_step = interval / std::ceil(interval / (c.duration / kAutoStepsPerContact));
     std::ostringstream note;
     note << "time.dt = auto: " << scene.time_step << " s (shortest contact " << c.pair
          << ", t_c = " << c.duration << " s, / " << kAutoStepsPerContact << ")";

@@ -22,14 +22,15 @@ struct SpherePairs {
 
 // Body pairs where at least one body is a cluster: the contact is between their contact spheres, with
 // a tangential spring per sub-sphere pair (Hoehner et al. 2012, 2.2).
-struct SubSpring {  // trivially constructible, see WallSpring
+struct SubSpring {                   // trivially constructible, see WallSpring
   std::uint16_t sphere_a, sphere_b;  // contact-sphere indices in each template
   Vec3 spring;
 };
-inline constexpr int kMaxSubContacts = 12;
+// The sub-sphere springs of one body pair. Clusters of many overlapping sub-spheres (CLS1) can touch at
+// dozens of sub-sphere pairs, so the list is a vector; it only grows, so the hot loop rarely allocates.
 struct SubSprings {
-  int count = 0;
-  std::array<SubSpring, kMaxSubContacts> items;
+  std::vector<SubSpring> items;
+  int count() const { return static_cast<int>(items.size()); }
 };
 struct MultiSpherePairs {
   std::vector<std::uint32_t> a, b;  // array indices, a < b

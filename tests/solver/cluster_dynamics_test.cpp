@@ -13,7 +13,8 @@ namespace polydem {
 namespace {
 
 // A cluster template with given mass properties (the tests here check dynamics, not mass properties).
-ShapeTemplate cluster(std::vector<Vec3> centers, std::vector<double> radii, double mass, const Vec3& inertia) {
+ShapeTemplate cluster(std::vector<Vec3> centers, std::vector<double> radii, double mass,
+                      const Vec3& inertia) {
   return make_cluster_template("cluster", std::move(centers), std::move(radii), 950.0, mass, inertia);
 }
 
@@ -83,7 +84,8 @@ Scene flat_cluster_on_floor(MultiContact mode) {
   const double r = 0.005, h = 0.006;
   const double m = 4.0 * 950.0 * 4.0 / 3.0 * kPi * r * r * r;
   const Vec3 inertia(m * (h * h + 0.4 * r * r), m * (h * h + 0.4 * r * r), m * (2 * h * h + 0.4 * r * r));
-  s.templates[0] = cluster({Vec3(h, h, 0), Vec3(-h, h, 0), Vec3(h, -h, 0), Vec3(-h, -h, 0)}, {r, r, r, r}, m, inertia);
+  s.templates[0] =
+      cluster({Vec3(h, h, 0), Vec3(-h, h, 0), Vec3(h, -h, 0), Vec3(-h, -h, 0)}, {r, r, r, r}, m, inertia);
   s.multi_contact = mode;
   s.time_step = 2e-6;
   s.walls.push_back(test::plane_wall(Vec3(0.03, 0.01, 0), Vec3::UnitZ(), 0.2));
@@ -133,7 +135,7 @@ TEST(ClusterDynamics, MixedSceneSphereRestsOnCluster) {
   // Cluster: floor pushes up with (m_c + m_s) g, the sphere pushes down with m_s g.
   EXPECT_NEAR(w.contact_force[0].z(), w.mass[0] * g, 1e-6 * w.mass[0] * g);
   EXPECT_EQ(w.multi_pairs.size(), 1u);
-  EXPECT_GT(w.multi_pairs.springs[0].count, 0);
+  EXPECT_GT(w.multi_pairs.springs[0].count(), 0);
   EXPECT_GT(w.position[1].z(), w.position[0].z());
 }
 
@@ -167,20 +169,23 @@ double worst_energy_gain(MultiContact mode) {
     s.particle_particle.friction = 0.0;
     const double r = 0.005;
     const double m = 3.0 * 950.0 * 4.0 / 3.0 * kPi * r * r * r;
-    s.templates[0] = cluster({Vec3(0.008, 0, 0), Vec3(-0.004, 0.006, 0), Vec3(-0.004, -0.006, 0.003)}, {r, r, r}, m,
-                             Vec3(1.2e-8, 1.5e-8, 2.4e-8));
+    s.templates[0] = cluster({Vec3(0.008, 0, 0), Vec3(-0.004, 0.006, 0), Vec3(-0.004, -0.006, 0.003)},
+                             {r, r, r}, m, Vec3(1.2e-8, 1.5e-8, 2.4e-8));
     s.time_step = 2e-6;
     for (int k = 0; k < 2; ++k) {
       const double side = k == 0 ? -1.0 : 1.0;
       test::add_sphere(s, Vec3(side * 0.02, rng.uniform(-0.004, 0.004), rng.uniform(-0.004, 0.004)),
-                       Vec3(-side * 0.5, 0, 0), Vec3(rng.uniform(-20, 20), rng.uniform(-20, 20), rng.uniform(-20, 20)));
-      s.bodies.back().orientation = Quat(Eigen::AngleAxisd(rng.uniform(0, 2 * kPi), Vec3(rng.uniform(-1, 1),
-                                                           rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized()));
+                       Vec3(-side * 0.5, 0, 0),
+                       Vec3(rng.uniform(-20, 20), rng.uniform(-20, 20), rng.uniform(-20, 20)));
+      s.bodies.back().orientation = Quat(
+          Eigen::AngleAxisd(rng.uniform(0, 2 * kPi),
+                            Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized()));
     }
     Solver solver(s, 1);
     const double e0 = solver.kinetic_energy();
     for (int k = 0; k < 40000; ++k) solver.step();  // 80 ms: approach, collide, separate
-    EXPECT_EQ(solver.world().multi_pairs.springs.size() > 0 ? solver.world().multi_pairs.springs[0].count : 0, 0)
+    EXPECT_EQ(
+        solver.world().multi_pairs.springs.size() > 0 ? solver.world().multi_pairs.springs[0].count() : 0, 0)
         << "still in contact, trial " << trial;
     worst = std::max(worst, (solver.kinetic_energy() - e0) / e0);
   }

@@ -73,7 +73,8 @@ TEST(ClusterHopper, DeterministicForOneAndTwoThreads) {
   const Scene scene = test::design1(cluster_hopper(0.45));
   auto run = [&](int threads) {
     Solver solver(scene, threads);
-    for (int k = 0; k < 45000; ++k) solver.step();
+    const long long steps = std::llround(0.45 / scene.time_step);  // fill, gate at 0.25-0.35 s, discharge
+    for (long long k = 0; k < steps; ++k) solver.step();
     EXPECT_GT(solver.world().discharged_count, 0);
     return solver.state_hash();
   };
@@ -83,7 +84,8 @@ TEST(ClusterHopper, DeterministicForOneAndTwoThreads) {
 TEST(ClusterHopper, FrameDrawsSubSpheres) {
   Solver solver(test::design1(cluster_hopper(0.1)), 1);
   for (int k = 0; k < 500; ++k) solver.step();
-  const fs::path p = fs::temp_directory_path() / ("polydem_cluster_frame_" + std::to_string(::getpid()) + ".vtu");
+  const fs::path p =
+      fs::temp_directory_path() / ("polydem_cluster_frame_" + std::to_string(::getpid()) + ".vtu");
   write_particles_vtu(p, solver);
   vtkNew<vtkXMLUnstructuredGridReader> reader;
   reader->SetFileName(p.string().c_str());

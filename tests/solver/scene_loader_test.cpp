@@ -56,7 +56,11 @@ std::string error_of(const std::string& text, const std::vector<std::string>& ov
 TEST(SceneLoader, Design1Loads) {
   const Scene s = test::design1({});
   EXPECT_EQ(s.bodies.size(), 1930u);  // 15 kg / 7.77 g
-  EXPECT_DOUBLE_EQ(s.time_step, 1e-5);
+  // time.dt = auto: the largest step <= t_c / 50 that divides the 1 ms mass interval.
+  const double tc = shortest_contact(s).duration;
+  EXPECT_LE(s.time_step, tc / 50.0);
+  EXPECT_GT(s.time_step, tc / 51.0);
+  EXPECT_NEAR(1e-3 / s.time_step, std::round(1e-3 / s.time_step), 1e-9);
   EXPECT_EQ(s.walls.back().name, "gate");
 }
 
