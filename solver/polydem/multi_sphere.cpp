@@ -104,12 +104,14 @@ void collide_multi_sphere(World& w, const std::vector<ShapeTemplate>& templates,
       for (int ia = 0; ia < na; ++ia) {
         const std::uint16_t ka = cand_a[ia];
         const bool center_a = ea.shape->sphere_centers[ka].isZero(0.0);
-        const Vec3 va = element_velocity(ea, ka, center_a);
+        Vec3 va;  // computed at the first touch only
+        bool va_known = false;
         const SphereState sa{ea.centers[ka].data(), va.data(), ea.omega.data(), ea.shape->sphere_radii[ka]};
         for (int ib = 0; ib < nb; ++ib) {
           const std::uint16_t kb = cand_b[ib];
           const double touch = sa.radius + eb.shape->sphere_radii[kb];
           if ((eb.centers[kb] - ea.centers[ka]).squaredNorm() >= touch * touch) continue;
+          if (!va_known) va = element_velocity(ea, ka, center_a), va_known = true;
           const bool center_b = eb.shape->sphere_centers[kb].isZero(0.0);
           const Vec3 vb = element_velocity(eb, kb, center_b);
           const SphereState sb{eb.centers[kb].data(), vb.data(), eb.omega.data(), eb.shape->sphere_radii[kb]};

@@ -52,8 +52,12 @@ int find_touches(const World& world, const std::vector<Wall>& walls, const Neigh
     const Wall& wall = walls[ref.wall];
     const Vec3& offset = world.wall_offset[ref.wall];
     const auto& tri = wall.triangles[ref.triangle];
-    const TrianglePoint cp = closest_point_on_triangle(p - offset, wall.vertices[tri[0]],
-                                                       wall.vertices[tri[1]], wall.vertices[tri[2]]);
+    const Vec3 local = p - offset;
+    // The distance to the triangle is at least the distance to its plane: a cheap reject first.
+    const double plane = wall.normals[ref.triangle].dot(local - wall.vertices[tri[0]]);
+    if (plane >= r || plane <= -r) continue;
+    const TrianglePoint cp =
+        closest_point_on_triangle(local, wall.vertices[tri[0]], wall.vertices[tri[1]], wall.vertices[tri[2]]);
     const Vec3 q = cp.point + offset;
     const double dist_sq = (p - q).squaredNorm();
     if (dist_sq >= r * r) continue;
