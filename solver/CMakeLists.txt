@@ -13,6 +13,7 @@ add_library(polydem
   polydem/scene.cpp
   polydem/scene_loader.cpp
   polydem/solver.cpp
+  polydem/mesh_file.cpp
   polydem/multi_sphere.cpp
   polydem/sphere_sphere.cpp
   polydem/sphere_wall.cpp

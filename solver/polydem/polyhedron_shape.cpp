@@ -1,11 +1,5 @@
 #include "polydem/polyhedron_shape.hpp"
 
-#include <vtkCellArray.h>
-#include <vtkNew.h>
-#include <vtkOBJReader.h>
-#include <vtkPolyData.h>
-#include <vtkSTLReader.h>
-
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -15,6 +9,7 @@
 #include <sstream>
 
 #include "polydem/error.hpp"
+#include "polydem/mesh_file.hpp"
 
 namespace polydem {
 
@@ -391,48 +386,8 @@ PolyhedronShape PolyhedronShape::from_triangles(const std::vector<Vec3>& input_v
 
 PolyhedronShape PolyhedronShape::read(const std::string& path, double scale,
                                       const PolyhedronBuildOptions& options) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": mesh file not found");
-  if (!(scale > 0.0) || !std::isfinite(scale)) throw InputError(path + ": mesh scale must be positive");
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  vtkSmartPointer<vtkPolyData> poly;
-  if (ext == ".stl") {
-    vtkNew<vtkSTLReader> reader;
-    // The STL reader merges points by default; we weld ourselves with a stated tolerance.
-    reader->MergingOff();
-    reader->SetFileName(path.c_str());
-    reader->Update();
-    poly = reader->GetOutput();
-  } else if (ext == ".obj") {
-    vtkNew<vtkOBJReader> reader;
-    reader->SetFileName(path.c_str());
-    reader->Update();
-    poly = reader->GetOutput();
-  } else {
-    throw InputError(path + ": unsupported mesh format '" + ext + "', expected .stl or .obj");
-  }
-  if (poly == nullptr || poly->GetNumberOfPolys() == 0) throw InputError(path + ": no faces could be read");
-  std::vector<Vec3> vertices;
-  for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) {
-    double p[3];
-    poly->GetPoint(i, p);
-    vertices.emplace_back(scale * p[0], scale * p[1], scale * p[2]);
-  }
-  std::vector<std::array<int, 3>> triangles;
-  vtkCellArray* polys = poly->GetPolys();
-  polys->InitTraversal();
-  vtkIdType count = 0;
-  const vtkIdType* ids = nullptr;
-  int face = 0;
-  while (polys->GetNextCell(count, ids)) {
-    if (count < 3)
-      throw InputError(path + ": face " + std::to_string(face) + " has only " + std::to_string(count) +
-                       " corners");
-    for (vtkIdType k = 1; k + 1 < count; ++k)
-      triangles.push_back({static_cast<int>(ids[0]), static_cast<int>(ids[k]), static_cast<int>(ids[k + 1])});
-    ++face;
-  }
-  return from_triangles(vertices, triangles, path, options);
+  const TriangleMesh mesh = read_triangle_mesh(path, scale);
+  return from_triangles(mesh.vertices, mesh.triangles, path, options);
 }
 
 }  // namespace polydem

@@ -1,11 +1,5 @@
 #include "polydem/wall_mesh.hpp"
 
-#include <vtkCellArray.h>
-#include <vtkNew.h>
-#include <vtkOBJReader.h>
-#include <vtkPolyData.h>
-#include <vtkSTLReader.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -13,6 +7,7 @@
 #include <numeric>
 
 #include "polydem/error.hpp"
+#include "polydem/mesh_file.hpp"
 
 namespace polydem {
 
@@ -136,46 +131,9 @@ Wall build_wall(std::string name, std::vector<Vec3> vertices, std::vector<std::a
 }
 
 Wall read_wall_mesh(const std::string& path, std::string name, double scale) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": mesh file not found");
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  vtkSmartPointer<vtkPolyData> poly;
-  if (ext == ".stl") {
-    vtkNew<vtkSTLReader> reader;
-    reader->SetFileName(path.c_str());
-    reader->Update();
-    poly = reader->GetOutput();
-  } else if (ext == ".obj") {
-    vtkNew<vtkOBJReader> reader;
-    reader->SetFileName(path.c_str());
-    reader->Update();
-    poly = reader->GetOutput();
-  } else {
-    throw InputError(path + ": unsupported mesh format '" + ext + "', expected .stl or .obj");
-  }
-  if (poly == nullptr || poly->GetNumberOfPolys() == 0)
-    throw InputError(path + ": no triangles could be read");
-  std::vector<Vec3> vertices;
-  for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) {
-    double p[3];
-    poly->GetPoint(i, p);
-    vertices.emplace_back(scale * p[0], scale * p[1], scale * p[2]);
-  }
-  std::vector<std::array<int, 3>> triangles;
-  vtkCellArray* polys = poly->GetPolys();
-  polys->InitTraversal();
-  vtkIdType count = 0;
-  const vtkIdType* ids = nullptr;
-  int face = 0;
-  while (polys->GetNextCell(count, ids)) {
-    if (count != 3)
-      throw InputError(path + ": face " + std::to_string(face) + " has " + std::to_string(count) +
-                       " vertices; only triangle meshes are supported");
-    triangles.push_back({static_cast<int>(ids[0]), static_cast<int>(ids[1]), static_cast<int>(ids[2])});
-    ++face;
-  }
+  TriangleMesh mesh = read_triangle_mesh(path, scale);
   const double weld = 1e-9 * std::max(1.0, scale);
-  return build_wall(std::move(name), std::move(vertices), std::move(triangles), path, weld);
+  return build_wall(std::move(name), std::move(mesh.vertices), std::move(mesh.triangles), path, weld);
 }
 
 }  // namespace polydem
