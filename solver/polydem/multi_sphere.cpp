@@ -57,6 +57,7 @@ void accumulate(Vec3& sum, const Vec3& v, bool first) {
 }  // namespace
 
 void pose_elements(World& w, const std::vector<ShapeTemplate>& templates, const Parallelism& parallel) {
+  if (w.element_position.empty()) return;  // no clusters: not even a parallel dispatch
   parallel.parallel_for(w.body_count(), 256, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const std::uint32_t first = w.element_begin[i];
