@@ -67,9 +67,12 @@ def parse(argv):
     p.add_argument("--gate-travel", type=float, default=0.17)
     p.add_argument("--sink-z", type=float, default=-0.1)
     p.add_argument("--sink-every", type=int, default=100, help="sink check / particle count every N steps (default 100)")
-    p.add_argument("--verlet", type=float, default=-0.5,
-                   help="InsertionSortCollider.verletDist, m; negative = that fraction of the smallest sphere "
-                        "radius (Yade's default -0.5)")
+    p.add_argument("--verlet", type=float, default=5e-4,
+                   help="InsertionSortCollider.verletDist, m (default 5e-4, the fastest of those tried, see "
+                        "README.md); negative = that fraction of the smallest sphere radius (Yade's own default is -0.5)")
+    p.add_argument("--warmup", type=int, default=1,
+                   help="steps run before the timed steps and not counted (default 1: the collider's first, full "
+                        "sort and the creation of every potential interaction, which LIGGGHTS' Loop time also leaves out)")
     p.add_argument("--report-every", type=float, default=0.0,
                    help="VERIFICATION ONLY: split the run every T s of simulated time and print count, z range, "
                         "gate x and contacts between segments (default 0 = off)")
@@ -304,13 +307,14 @@ def main(argv):
     # step numbers counted from the start state (O.iter = 0 at t_start)
     n_open = int(round((a.gate_start - t_start) / a.dt))
     n_stop = int(round((a.gate_end - t_start) / a.dt))
-    cuts = {0, a.steps}
+    total = a.warmup + a.steps
+    cuts = {0, a.warmup, total}
     for n in (n_open, n_stop):
-        if 0 < n < a.steps:
+        if 0 < n < total:
             cuts.add(n)
     if a.report_every > 0:
         k = max(1, int(round(a.report_every / a.dt)))
-        cuts.update(range(k, a.steps, k))
+        cuts.update(range(k, total, k))
     cuts = sorted(cuts)
     setup_s = time.perf_counter() - t_setup
 
@@ -330,15 +334,21 @@ def main(argv):
 
     if a.timing:
         O.timingEnabled = True
-    loop_s = 0.0
+    loop_s = warm_s = 0.0
     seg_s = []
     for s0, s1 in zip(cuts, cuts[1:]):
         set_gate(v_gate if n_open <= s0 < n_stop else 0.0)
         t0 = time.perf_counter()
         O.run(s1 - s0, True)
         dt_wall = time.perf_counter() - t0
-        loop_s += dt_wall
-        seg_s.append(dt_wall)
+        if s1 <= a.warmup:
+            warm_s += dt_wall
+            if s1 == a.warmup:  # particle-steps count from here
+                count_to_now()
+                acc["ps"] = 0.0
+        else:
+            loop_s += dt_wall
+            seg_s.append(dt_wall)
         if a.report_every > 0:
             report()
     count_to_now()
@@ -355,18 +365,19 @@ def main(argv):
     load_after = open("/proc/loadavg").read().split()[0]
     print("yade threads=%d steps=%d particles_initial=%d loop_seconds=%.3f particle_steps_per_s=%.4g peak_rss_mb=%.1f "
           "particles_final=%d particle_steps=%.6g counted_by=sink_runner_every_%d dt=%.6g t_start=%.6g t_end=%.6g shape=%s "
-          "sub_spheres=%d members=%d frame=%s discretization=%d verlet_m=%.4g setup_seconds=%.2f clump_build_seconds=%.2f "
+          "sub_spheres=%d members=%d frame=%s discretization=%d verlet_m=%.4g warmup_steps=%d warmup_seconds=%.2f "
+          "setup_seconds=%.2f clump_build_seconds=%.2f "
           "sink_seconds=%.3f segments=%s contacts_final=%d mass_union_g=%.5g mass_yade_g=%.5g inertia_yade=%.4g,%.4g,%.4g "
           "yade_com_shift_mm=%.4f yade=%s load1_before=%s load1_after=%s"
-          % (O.numThreads, O.iter, len(clump_ids), loop_s, ps / loop_s if loop_s > 0 else float("nan"), rss_mb,
+          % (O.numThreads, O.iter - a.warmup, len(clump_ids), loop_s, ps / loop_s if loop_s > 0 else float("nan"), rss_mb,
              len(live), ps, a.sink_every, a.dt, t_start, t_start + O.time, shape, len(rads), member_count, frame,
-             a.discretization, verlet, setup_s, t_clumps, acc["sink_s"],
+             a.discretization, verlet, a.warmup, warm_s, setup_s, t_clumps, acc["sink_s"],
              ",".join("%.3f" % s for s in seg_s) if len(seg_s) <= 8 else "%d_parts" % len(seg_s), nreal,
              1e3 * mass, 1e3 * yade_mass, yade_inertia[0], yade_inertia[1], yade_inertia[2], 1e3 * yade_com_shift,
              version(), load_before, load_after))
     sys.stdout.flush()
-    if O.iter != a.steps:
-        sys.stderr.write("clump_hopper: warning: ran %d steps, asked for %d\n" % (O.iter, a.steps))
+    if O.iter != total:
+        sys.stderr.write("clump_hopper: warning: ran %d steps, asked for %d + %d warm-up\n" % (O.iter, a.steps, a.warmup))
     return 0
 
 

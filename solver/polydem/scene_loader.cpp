@@ -41,7 +41,8 @@ const std::vector<KeySpec>& key_specs() {
       {{"scene.units", "SI", "", "unit system of every value in the file; must be SI"}, KeyType::kText},
       {{"scene.description", "", "", "free text, echoed in run.json"}, KeyType::kText},
       {{"time.dt", "1e-5", "s",
-        "time step, > 0, or auto (at most the shortest contact duration / 50, dividing output.mass_interval)"},
+        "time step, > 0, or auto (at most the shortest contact duration / 50, dividing "
+        "output.mass_interval)"},
        KeyType::kReal,
        0,
        1,
