@@ -24,9 +24,16 @@ void rotate_free(Quat& orientation, const Vec3& angular_momentum, const Vec3& in
     const double pi_i = pi[i], pi_j = pi[j];
     pi[i] = c * pi_i + s * pi_j;
     pi[j] = -s * pi_i + c * pi_j;
-    Quat turn(1.0, 0.0, 0.0, 0.0);
-    turn.vec()[k] = t;
-    orientation = orientation * turn;  // normalised once at the end
+    // orientation * (1, t e_k), written out: half the multiplications of a general product.
+    // Normalised once at the end.
+    const double w = orientation.w(), x = orientation.x(), y = orientation.y(), z = orientation.z();
+    if (k == 0) {
+      orientation = Quat(w - t * x, x + t * w, y + t * z, z - t * y);
+    } else if (k == 1) {
+      orientation = Quat(w - t * y, x - t * z, y + t * w, z + t * x);
+    } else {
+      orientation = Quat(w - t * z, x + t * y, y - t * x, z + t * w);
+    }
   };
   const double half = 0.5 * dt;
   about(0, half);
