@@ -144,6 +144,28 @@ TEST(SceneLoader, OverridesWin) {
   EXPECT_EQ(s.bodies.size(), 129u);
 }
 
+TEST(SceneLoader, ExtraWallMeshesResolveAgainstTheSceneFile) {
+  const fs::path dir = fs::temp_directory_path() / ("polydem_meshes_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  // A baffle plate across the box at mid-height, in millimetres (scaled by walls.mesh_scale).
+  std::ofstream(dir / "baffle.stl")
+      << "solid baffle\n"
+         "facet normal 0 0 1\n outer loop\n  vertex -100 -100 600\n"
+         "  vertex 100 -100 600\n  vertex 100 100 600\n endloop\nendfacet\nendsolid baffle\n";
+  const std::string text = with_line(with_line(design1_text(), "meshes", "meshes = baffle.stl"), "mesh_scale",
+                                     "mesh_scale = 0.001");
+  const Scene s = load_scene_text(text, "scene.cfg", dir.string(), {"fill.mass=1"});
+  const Wall& baffle = s.walls.back();
+  EXPECT_EQ(baffle.name, "baffle");
+  ASSERT_EQ(baffle.vertices.size(), 3u);
+  EXPECT_DOUBLE_EQ(baffle.vertices[0].z(), 0.6);
+  // A missing mesh names the key and the file.
+  const std::string e = error_of(with_line(design1_text(), "meshes", "meshes = nowhere.stl"));
+  EXPECT_NE(e.find("walls.meshes"), std::string::npos) << e;
+  EXPECT_NE(e.find("nowhere.stl: mesh file not found"), std::string::npos) << e;
+  fs::remove_all(dir);
+}
+
 TEST(SceneLoader, EveryKeyIsDocumented) {
   std::ifstream in(std::string(POLYDEM_SOURCE_DIR) + "/hoppers/README.md");
   std::stringstream doc;
