@@ -24,7 +24,6 @@ Usable on its own: `clu_frame.py meshes/cls1.clu [--frame F] [--cell M]` prints 
 the body-frame sub-spheres. It needs numpy (Debian python3-numpy, which yade already pulls in).
 """
 import argparse
-import math
 import sys
 
 import numpy as np
@@ -145,6 +144,7 @@ def body_frame(path, frame="principal", cell=None, density=950.0, degenerate_tol
         "mean_of_centres_m": spheres[:, :3].mean(axis=0).tolist(),
         "origin_file_frame_m": np.asarray(origin).tolist(),
         "principal_inertia_kg_m2": (density * w_all).tolist(),
+        "frame_axis_moments_kg_m2": (density * np.asarray(moments)).tolist(),
         "moment_gaps_rel": gaps,
         "axes_kept": kept,
         "axes": axes.tolist(),

@@ -1,24 +1,29 @@
 # Yade script (run it with yade, not python): the design-1 cluster fill (settle, gate, discharge) with Yade clumps.
 #
-#   yade -n -jTHREADS -x clump_hopper.py CSV CLU --steps S --dt DT [options]
+#   yade -n -jTHREADS -x clump_hopper.py STATE [CLU] --steps S --dt DT [options]
 #
-# CSV  the initial state from polydem's bench-sphere-hopper --initial-csv. The header is
-#      x,y,z,radius,qw,qx,qy,qz: centre of mass and a unit quaternion (body -> world) in polydem's
-#      principal frame, SI units. The radius column is not used.
-# CLU  the cluster template (meshes/clsN.clu). clu_frame.py puts its sub-spheres in the body frame
-#      (union COM, principal axes; see README.md).
+# STATE is one of two CSV layouts (SI units):
+#   members  from vtu_state.py, one row per sub-sphere in world coordinates, taken from a polydem frame
+#            (particles_NNNNNN.vtu): body,x,y,z,r,mass,vx,vy,vz,wx,wy,wz. This is the exact polydem
+#            geometry, and the run starts at the frame's time. CLU is not needed.
+#   bodies   from bench-sphere-hopper --initial-csv: x,y,z,radius,qw,qx,qy,qz, i.e. the centre of mass and a
+#            unit quaternion (body -> world) in polydem's principal frame. The members are then
+#            pos + R(q) * offset_i, with the offsets from the CLU template through clu_frame.py (union COM
+#            and principal axes, which is exact only up to polydem's choice of axes for (nearly) equal
+#            moments; see README.md).
 #
-# Each body becomes O.bodies.appendClumped() of its sub-spheres, placed in world coordinates at
-# pos + R(q) * offset_i. Yade computes the clump's own mass, centre and inertia by grid integration
-# over the overlapping members (discretization > 0). Walls, floor and gate are facets. The contact law is
-# ViscElMat with kn, ks, cn, cs given explicitly, so k_n, k_t and the damping come out exactly per contact
-# (see README.md). The run is split into segments at the gate times; the gate facets get state.vel
-# = travel / (end - start) in +x during the middle segment. A PyRunner deletes clumps whose centre is
-# below the sink every --sink-every steps, and counts the clumps present, for the particle-steps.
+# Each body becomes O.bodies.appendClumped() of its sub-spheres in world coordinates. Yade computes the
+# clump's own mass, centre and inertia by grid integration over the overlapping members
+# (--discretization > 0). Walls, floor and gate are facets. The contact law is ViscElMat with kn, ks, cn and cs
+# given explicitly, so k_n, k_t and the damping come out exactly per contact (see README.md). The run is
+# split into segments at the gate times, and the gate facets get state.vel = travel / (end - start) in +x
+# during the middle segment. A PyRunner deletes the clumps whose centre is below the sink every --sink-every
+# steps. It also counts the clumps present, for the particle-steps.
 #
 # Prints one line (the first six fields are the contract, as for bench/liggghts):
 #   yade threads=N steps=S particles_initial=P loop_seconds=X particle_steps_per_s=Y peak_rss_mb=Z ...
-# loop_seconds is the wall time of the O.run() calls only; scene building is in setup_seconds.
+# loop_seconds is the wall time of the timed O.run() calls only. Scene building is in setup_seconds, and the
+# --warmup step(s) (the collider's first full sort) are in warmup_seconds.
 import argparse
 import math
 import os
@@ -110,6 +115,8 @@ def read_state(path, limit):
         if not all(k in head for k in need):
             raise SystemExit("clump_hopper: %s: header must have %s (got %s)" % (path, ",".join(need), ",".join(head)))
         idx = [head.index(k) for k in need]
+        # optional body centre (vtu_state.py writes it): diagnostics only
+        cidx = [head.index(k) for k in ("cx", "cy", "cz")] if kind == "members" and "cx" in head else None
         rows = []
         for line in f:
             if not line.strip() or line.startswith("#"):
@@ -125,7 +132,8 @@ def read_state(path, limit):
             if not rows or rows[-1][0] != bid:
                 if limit and len(rows) >= limit:
                     break
-                rows.append((bid, [], v[5], tuple(v[6:9]), tuple(v[9:12])))
+                centre = tuple(float(t[i]) for i in cidx) if cidx else None
+                rows.append((bid, [], v[5], tuple(v[6:9]), tuple(v[9:12]), centre))
             rows[-1][1].append(tuple(v[1:5]))
     if not rows:
         raise SystemExit("clump_hopper: %s: no bodies" % path)
@@ -210,6 +218,11 @@ def main(argv):
     wmat = O.materials.append(ViscElMat(kn=wmat_kn, ks=wmat_ks, cn=wmat_cn, cs=0.0, density=a.density,
                                         frictionAngle=math.atan(a.mu_pw), label="walls"))
 
+    print("yade_params mass_g=%.6g zeta=%.6g kn=%.6g kt=%.6g c_pp=%.6g c_pw=%.6g mu_pp=%g mu_pw=%g "
+          "particle_mat(kn,ks,cn,cs)=%.6g,%.6g,%.6g,0 wall_mat(kn,ks,cn,cs)=%.6g,%.6g,%.6g,0"
+          % (1e3 * mass, damping_ratio(a.e_pp), kn_pp, kt_pp, cn_pp, cn_pw, a.mu_pp, a.mu_pw,
+             pmat_kn, pmat_ks, pmat_cn, wmat_kn, wmat_ks, wmat_cn))
+
     # ---- walls; a start state after the gate began to move puts the gate where it is at t_start
     v_gate = a.gate_travel / (a.gate_end - a.gate_start)
     gate_shift = v_gate * (min(max(t_start, a.gate_start), a.gate_end) - a.gate_start)
@@ -223,7 +236,7 @@ def main(argv):
     member_count = 0
     t_clumps = time.perf_counter()
     if kind == "members":
-        for (_, mem, _, v, w) in bodies:
+        for (_, mem, _, v, w, _) in bodies:
             members = [utils.sphere((x, y, z), r, material=pmat) for (x, y, z, r) in mem]
             cid, mids = O.bodies.appendClumped(members, discretization=a.discretization)
             st = O.bodies[cid].state
@@ -231,9 +244,11 @@ def main(argv):
             clump_ids.append(cid)
             member_count += len(mids)
         mem0 = bodies[0][1]
-        # reference for the COM check: polydem's body centre is not in the members CSV; the member
-        # mean is printed instead (diagnostic only)
-        centre0 = Vector3(*[sum(m[k] for m in mem0) / len(mem0) for k in range(3)])
+        # reference for the centre check: polydem's body centre if the CSV has it, else the member mean
+        if bodies[0][5] is not None:
+            centre0 = Vector3(*bodies[0][5])
+        else:
+            centre0 = Vector3(*[sum(m[k] for m in mem0) / len(mem0) for k in range(3)])
     else:
         for (x, y, z, qw, qx, qy, qz) in bodies:
             q = Quaternion(qw, qx, qy, qz)
