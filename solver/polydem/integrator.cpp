@@ -44,6 +44,21 @@ void rotate_free(Quat& orientation, const Vec3& angular_momentum, const Vec3& in
   orientation.normalize();
 }
 
+namespace {
+
+// The rotational half kick of body i: w directly for rotation-free bodies, L (and w from it) otherwise.
+void kick_rotation(World& world, std::size_t i, double half) {
+  if (!world.rotates[i]) {
+    world.angular_velocity[i] += world.torque[i] * (world.inv_inertia[i].x() * half);
+    return;
+  }
+  world.angular_momentum[i] += world.torque[i] * half;
+  world.angular_velocity[i] =
+      angular_velocity_of(world.orientation[i], world.angular_momentum[i], world.inv_inertia[i]);
+}
+
+}  // namespace
+
 void kick_drift(World& world, double dt, const Parallelism& parallel) {
   const double half = 0.5 * dt;
   parallel.parallel_for(world.body_count(), 512, [&world, dt, half](std::size_t begin, std::size_t end) {
@@ -51,7 +66,7 @@ void kick_drift(World& world, double dt, const Parallelism& parallel) {
       world.velocity[i] += world.force[i] * (world.inv_mass[i] * half);
       world.position[i] += world.velocity[i] * dt;
       if (!world.rotates[i]) {
-        world.angular_velocity[i] += world.torque[i] * (world.inv_inertia[i].x() * half);
+        kick_rotation(world, i, half);
         continue;
       }
       world.angular_momentum[i] += world.torque[i] * half;
@@ -69,13 +84,7 @@ Runaway kick(World& world, double dt, double max_speed, const Parallelism& paral
   parallel.parallel_for(world.body_count(), 512, [&, half](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       world.velocity[i] += world.force[i] * (world.inv_mass[i] * half);
-      if (world.rotates[i]) {
-        world.angular_momentum[i] += world.torque[i] * half;
-        world.angular_velocity[i] =
-            angular_velocity_of(world.orientation[i], world.angular_momentum[i], world.inv_inertia[i]);
-      } else {
-        world.angular_velocity[i] += world.torque[i] * (world.inv_inertia[i].x() * half);
-      }
+      kick_rotation(world, i, half);
       const double speed_sq = world.velocity[i].squaredNorm();
       // Written so that NaN fails the test too.
       if (!(speed_sq <= max_speed_sq) || !world.position[i].allFinite() ||

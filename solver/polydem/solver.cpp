@@ -24,6 +24,21 @@ void compact(std::vector<T>& v, const std::vector<std::uint8_t>& keep) {
   v.resize(out);
 }
 
+// Drops the pairs that lost a body and renumbers the rest, keeping their order and history.
+template <class Pairs, class History>
+void remap_pairs(Pairs& pairs, History& history, const std::vector<std::uint8_t>& keep,
+                 const std::vector<std::uint32_t>& new_index) {
+  std::size_t out = 0;
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    if (!keep[pairs.a[p]] || !keep[pairs.b[p]]) continue;
+    pairs.a[out] = new_index[pairs.a[p]];
+    pairs.b[out] = new_index[pairs.b[p]];
+    if (out != p) history[out] = std::move(history[p]);  // no self-move: it may empty a vector
+    ++out;
+  }
+  pairs.a.resize(out), pairs.b.resize(out), history.resize(out);
+}
+
 }  // namespace
 
 Solver::Solver(Scene scene, int threads)
@@ -177,27 +192,9 @@ void Solver::remove_sunk_bodies() {
   assign_elements();
   pose_elements(w, scene_.templates, parallel_);
 
-  // Pairs with a removed body go; the rest keep their springs under the new indices.
-  SpherePairs& sp = w.sphere_pairs;
-  std::size_t out = 0;
-  for (std::size_t p = 0; p < sp.size(); ++p) {
-    if (!keep[sp.a[p]] || !keep[sp.b[p]]) continue;
-    sp.a[out] = new_index[sp.a[p]];
-    sp.b[out] = new_index[sp.b[p]];
-    sp.spring[out] = sp.spring[p];
-    ++out;
-  }
-  sp.a.resize(out), sp.b.resize(out), sp.spring.resize(out);
-  MultiSpherePairs& mp = w.multi_pairs;
-  out = 0;
-  for (std::size_t p = 0; p < mp.size(); ++p) {
-    if (!keep[mp.a[p]] || !keep[mp.b[p]]) continue;
-    mp.a[out] = new_index[mp.a[p]];
-    mp.b[out] = new_index[mp.b[p]];
-    mp.springs[out] = mp.springs[p];
-    ++out;
-  }
-  mp.a.resize(out), mp.b.resize(out), mp.springs.resize(out);
+  // Pairs with a removed body go; the rest keep their history under the new indices.
+  remap_pairs(w.sphere_pairs, w.sphere_pairs.spring, keep, new_index);
+  remap_pairs(w.multi_pairs, w.multi_pairs.springs, keep, new_index);
   broad_phase_.invalidate();
 }
 
