@@ -14,10 +14,10 @@ work=$(mktemp -d /tmp/polydem-bench.XXXXXX)
 bench=./build/bench/bench-sphere-hopper
 
 echo "# design-1 sphere fill, end time $end_time s ($steps steps of $dt s), $(nproc) cores, load $(cut -d' ' -f1 /proc/loadavg)"
-"$bench" --end-time 1e-5 --initial-csv "$work/fill.csv" > /dev/null
+"$bench" --end-time 1e-5 --set time.dt=$dt --initial-csv "$work/fill.csv" > /dev/null
 results=()
 for threads in 1 2; do
-  line=$("$bench" --threads "$threads" --end-time "$end_time" | tee "$work/polydem_$threads.txt" | head -1)
+  line=$("$bench" --threads "$threads" --end-time "$end_time" --set time.dt=$dt | tee "$work/polydem_$threads.txt" | head -1)
   echo "$line"
   results+=("$line")
   sed -n '2,$p' "$work/polydem_$threads.txt"
