@@ -8,6 +8,33 @@
 
 namespace polydem {
 
+namespace {
+
+// Runs visit(i, emit) for every body in parallel, twice: once to count what it emits, once to store it,
+// so items come out grouped by body in body order (offsets[i] .. offsets[i + 1]) for any thread count.
+template <class Item, class Visit>
+void collect_per_body(std::size_t n, const Parallelism& parallel, std::vector<std::uint32_t>& offsets,
+                      std::vector<Item>& items, const Visit& visit) {
+  offsets.assign(n + 1, 0);
+  parallel.parallel_for(n, 64, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      std::uint32_t count = 0;
+      visit(i, [&](const Item&) { ++count; });
+      offsets[i + 1] = count;
+    }
+  });
+  for (std::size_t i = 0; i < n; ++i) offsets[i + 1] += offsets[i];
+  items.resize(offsets[n]);
+  parallel.parallel_for(n, 64, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      std::uint32_t at = offsets[i];
+      visit(i, [&](const Item& item) { items[at++] = item; });
+    }
+  });
+}
+
+}  // namespace
+
 BroadPhase::BroadPhase(const Scene& scene) : skin_(scene.skin) {
   domain_lo_ = Vec3::Constant(std::numeric_limits<double>::infinity());
   domain_hi_ = -domain_lo_;
@@ -107,41 +134,25 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
     for (std::uint32_t j : found) emit(j);
   };
 
-  counts_.assign(n + 1, 0);
-  parallel.parallel_for(n, 64, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      std::uint32_t count = 0;
-      for_each_partner(i, [&](std::uint32_t) { ++count; });
-      counts_[i + 1] = count;
-    }
-  });
-  for (std::size_t i = 0; i < n; ++i) counts_[i + 1] += counts_[i];
-  const std::size_t candidate_count = counts_[n];
-  std::vector<std::uint32_t> cand_a(candidate_count), cand_b(candidate_count);
-  parallel.parallel_for(n, 64, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      std::uint32_t at = counts_[i];
-      for_each_partner(i, [&](std::uint32_t j) {
-        cand_a[at] = static_cast<std::uint32_t>(i);
-        cand_b[at] = j;
-        ++at;
-      });
-    }
+  struct Candidate {
+    std::uint32_t a, b;
+  };
+  std::vector<Candidate> candidates;
+  collect_per_body(n, parallel, counts_, candidates, [&](std::size_t i, auto&& emit) {
+    for_each_partner(i, [&](std::uint32_t j) { emit(Candidate{static_cast<std::uint32_t>(i), j}); });
   });
 
   // Split by pair kind, keeping the (a, b) order within each list: two spheres take the sphere kernel,
   // anything with a cluster the multi-sphere kernel.
   SpherePairs pairs;
   MultiSpherePairs multi;
-  for (std::size_t k = 0; k < candidate_count; ++k) {
-    const bool spheres =
-        world.element_begin[cand_a[k]] == kNoElements && world.element_begin[cand_b[k]] == kNoElements;
-    if (spheres) {
-      pairs.a.push_back(cand_a[k]);
-      pairs.b.push_back(cand_b[k]);
+  for (const auto [a, b] : candidates) {
+    if (world.element_begin[a] == kNoElements && world.element_begin[b] == kNoElements) {
+      pairs.a.push_back(a);
+      pairs.b.push_back(b);
     } else {
-      multi.a.push_back(cand_a[k]);
-      multi.b.push_back(cand_b[k]);
+      multi.a.push_back(a);
+      multi.b.push_back(b);
     }
   }
   const std::size_t pair_count = pairs.size();
@@ -210,23 +221,7 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
       }
     }
   };
-  counts_.assign(n + 1, 0);
-  parallel.parallel_for(n, 64, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      std::uint32_t count = 0;
-      for_each_triangle(i, [&](WallTriangleRef) { ++count; });
-      counts_[i + 1] = count;
-    }
-  });
-  for (std::size_t i = 0; i < n; ++i) counts_[i + 1] += counts_[i];
-  lists_.wall_offset = counts_;
-  lists_.wall_refs.resize(counts_[n]);
-  parallel.parallel_for(n, 64, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      std::uint32_t at = counts_[i];
-      for_each_triangle(i, [&](WallTriangleRef ref) { lists_.wall_refs[at++] = ref; });
-    }
-  });
+  collect_per_body(n, parallel, lists_.wall_offset, lists_.wall_refs, for_each_triangle);
 
   reference_position_ = world.position;
   reference_orientation_ = world.orientation;
