@@ -482,10 +482,6 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
   scene.skin = v.real("neighbour.skin");
   scene.output.frame_interval = v.real("output.frame_interval");
   scene.output.mass_interval = v.real("output.mass_interval");
-  if (scene.output.frame_interval < scene.time_step)
-    v.fail("output.frame_interval", "must be at least time.dt");
-  if (scene.output.mass_interval < scene.time_step)
-    v.fail("output.mass_interval", "must be at least time.dt");
 
   FillSpec fill;
   fill.mass = v.real("fill.mass");
@@ -518,11 +514,11 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
     note << "time.dt = auto: " << scene.time_step << " s (shortest contact " << c.pair
          << ", t_c = " << c.duration << " s, / " << kAutoStepsPerContact << ")";
     scene.notes.push_back(note.str());
-    if (scene.output.frame_interval < scene.time_step)
-      v.fail("output.frame_interval", "must be at least time.dt");
-    if (scene.output.mass_interval < scene.time_step)
-      v.fail("output.mass_interval", "must be at least time.dt");
   }
+  if (scene.output.frame_interval < scene.time_step)
+    v.fail("output.frame_interval", "must be at least time.dt");
+  if (scene.output.mass_interval < scene.time_step)
+    v.fail("output.mass_interval", "must be at least time.dt");
   for (const KeySpec& s : key_specs()) scene.resolved.emplace_back(s.key.name, v.raw(s.key.name));
   check_time_step(scene);
   return scene;

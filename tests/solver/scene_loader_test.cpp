@@ -108,6 +108,8 @@ TEST(SceneLoader, OutOfRangeValues) {
   const std::string orifice = error_of(design1_text(), {"hopper.orifice_width=0.5"});
   EXPECT_EQ(orifice.rfind("--set hopper.orifice_width: orifice (0.5 m) must be narrower than the box", 0), 0u)
       << orifice;
+  EXPECT_EQ(error_of(design1_text(), {"output.frame_interval=1e-7"}),
+            "--set output.frame_interval: must be at least time.dt");
   const std::string e = error_of(design1_text(), {"particles.restitution=0"});
   EXPECT_NE(e.find("particles.restitution: value 0 out of range"), std::string::npos) << e;
 }
