@@ -21,6 +21,9 @@ add_library(polydem
   polydem/polyhedron_shape.cpp
   polydem/common_plane.cpp
   polydem/contact_points.cpp
+  polydem/polyhedron_pair.cpp
+  polydem/polyhedron_wall.cpp
+  polydem/sphere_polyhedron.cpp
   polydem/cluster_shape.cpp
 )
 target_include_directories(polydem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

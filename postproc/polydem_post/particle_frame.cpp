@@ -135,12 +135,14 @@ ParticleFrame read_particle_frame(const std::filesystem::path& file) {
   vtkFieldData* fields = grid->GetFieldData();
   frame.time = field_value(file, fields, contract::kFieldTime);
   const double version = field_value(file, fields, contract::kFieldFormatVersion);
-  if (version != contract::kFrameFormatVersion) {
+  if (version != std::floor(version) || version < contract::kOldestReadableFormatVersion ||
+      version > contract::kFrameFormatVersion) {
     throw InputError(file, "format_version " + shortest_text(version) +
-                               " is not supported (this polydem-post reads version " +
+                               " is not supported (this polydem-post reads versions " +
+                               std::to_string(contract::kOldestReadableFormatVersion) + " to " +
                                std::to_string(contract::kFrameFormatVersion) + ")");
   }
-  frame.format_version = contract::kFrameFormatVersion;
+  frame.format_version = static_cast<int>(version);
   frame.probe_floor_z = field_value(file, fields, contract::kFieldProbeFloorZ);
   frame.initial_mass = field_value(file, fields, contract::kFieldInitialMass);
   frame.discharged_mass = field_value(file, fields, contract::kFieldDischargedMass);

@@ -35,7 +35,7 @@ void collect_per_body(std::size_t n, const Parallelism& parallel, std::vector<st
 
 }  // namespace
 
-BroadPhase::BroadPhase(const Scene& scene) : skin_(scene.skin) {
+BroadPhase::BroadPhase(const Scene& scene) : skin_(scene.skin), wall_prism_depth_(wall_prism_depth(scene)) {
   domain_lo_ = Vec3::Constant(std::numeric_limits<double>::infinity());
   domain_hi_ = -domain_lo_;
   for (const Wall& w : scene.walls) {
@@ -143,21 +143,27 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
   });
 
   // Split by pair kind, keeping the (a, b) order within each list: two spheres take the sphere kernel,
-  // anything with a cluster the multi-sphere kernel.
+  // two polyhedra the common-plane kernel, a polyhedron with a sphere or cluster the sphere-polyhedron
+  // kernel, and the rest (a cluster with a sphere or cluster) the multi-sphere kernel.
   SpherePairs pairs;
-  MultiSpherePairs multi;
+  MultiSpherePairs multi, sphere_polyhedron;
+  PolyhedronPairs polyhedra;
   for (const auto [a, b] : candidates) {
-    if (world.element_begin[a] == kNoElements && world.element_begin[b] == kNoElements) {
-      pairs.a.push_back(a);
-      pairs.b.push_back(b);
+    const bool pa = world.vertex_begin[a] != kNoElements, pb = world.vertex_begin[b] != kNoElements;
+    if (pa && pb) {
+      polyhedra.a.push_back(a), polyhedra.b.push_back(b);
+    } else if (pa || pb) {
+      sphere_polyhedron.a.push_back(a), sphere_polyhedron.b.push_back(b);
+    } else if (world.element_begin[a] == kNoElements && world.element_begin[b] == kNoElements) {
+      pairs.a.push_back(a), pairs.b.push_back(b);
     } else {
-      multi.a.push_back(a);
-      multi.b.push_back(b);
+      multi.a.push_back(a), multi.b.push_back(b);
     }
   }
-  const std::size_t pair_count = pairs.size();
-  pairs.spring.assign(pair_count, Vec3::Zero());
+  pairs.spring.assign(pairs.size(), Vec3::Zero());
   multi.springs.assign(multi.size(), SubSprings{});
+  sphere_polyhedron.springs.assign(sphere_polyhedron.size(), SubSprings{});
+  polyhedra.history.assign(polyhedra.size(), PlaneHistory{Vec3::UnitZ(), 0.0, Vec3::Zero(), 0});
 
   // Carry the history of persisting pairs over: old and new lists are sorted by (a, b).
   auto carry = [](const auto& old, auto& fresh, auto& old_history, auto& new_history) {
@@ -175,36 +181,49 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
   };
   carry(world.sphere_pairs, pairs, world.sphere_pairs.spring, pairs.spring);
   carry(world.multi_pairs, multi, world.multi_pairs.springs, multi.springs);
+  carry(world.polyhedron_pairs, polyhedra, world.polyhedron_pairs.history, polyhedra.history);
+  carry(world.sphere_polyhedron_pairs, sphere_polyhedron, world.sphere_polyhedron_pairs.springs,
+        sphere_polyhedron.springs);
   world.sphere_pairs = std::move(pairs);
   world.multi_pairs = std::move(multi);
+  world.polyhedron_pairs = std::move(polyhedra);
+  world.sphere_polyhedron_pairs = std::move(sphere_polyhedron);
 
-  // Body -> contribution slots, in slot order: pair p of the sphere list owns slots 2p, 2p + 1; pair q
-  // of the multi-sphere list owns 2 (P + q), 2 (P + q) + 1 with P sphere pairs.
-  const SpherePairs& sp = world.sphere_pairs;
-  const MultiSpherePairs& mp = world.multi_pairs;
+  // Body -> contribution slots, in slot order: the lists are numbered one after the other (sphere,
+  // multi-sphere, polyhedron, sphere-polyhedron pairs), and pair q at list offset P owns slots
+  // 2 (P + q) for body a and 2 (P + q) + 1 for body b.
+  const auto for_each_list = [&](auto&& visit) {
+    std::size_t first = 0;
+    visit(world.sphere_pairs.a, world.sphere_pairs.b, first);
+    first += world.sphere_pairs.size();
+    visit(world.multi_pairs.a, world.multi_pairs.b, first);
+    first += world.multi_pairs.size();
+    visit(world.polyhedron_pairs.a, world.polyhedron_pairs.b, first);
+    first += world.polyhedron_pairs.size();
+    visit(world.sphere_polyhedron_pairs.a, world.sphere_polyhedron_pairs.b, first);
+  };
   lists_.pair_offset.assign(n + 1, 0);
-  for (std::size_t p = 0; p < sp.size(); ++p)
-    ++lists_.pair_offset[sp.a[p] + 1], ++lists_.pair_offset[sp.b[p] + 1];
-  for (std::size_t p = 0; p < mp.size(); ++p)
-    ++lists_.pair_offset[mp.a[p] + 1], ++lists_.pair_offset[mp.b[p] + 1];
+  for_each_list([&](const auto& a, const auto& b, std::size_t) {
+    for (std::size_t p = 0; p < a.size(); ++p) ++lists_.pair_offset[a[p] + 1], ++lists_.pair_offset[b[p] + 1];
+  });
   for (std::size_t i = 0; i < n; ++i) lists_.pair_offset[i + 1] += lists_.pair_offset[i];
   lists_.pair_refs.resize(lists_.pair_offset[n]);
   {
     std::vector<std::uint32_t> fill(lists_.pair_offset.begin(), lists_.pair_offset.end() - 1);
-    for (std::size_t p = 0; p < sp.size(); ++p) {
-      lists_.pair_refs[fill[sp.a[p]]++] = static_cast<std::uint32_t>(2 * p);
-      lists_.pair_refs[fill[sp.b[p]]++] = static_cast<std::uint32_t>(2 * p + 1);
-    }
-    for (std::size_t p = 0; p < mp.size(); ++p) {
-      lists_.pair_refs[fill[mp.a[p]]++] = static_cast<std::uint32_t>(2 * (sp.size() + p));
-      lists_.pair_refs[fill[mp.b[p]]++] = static_cast<std::uint32_t>(2 * (sp.size() + p) + 1);
-    }
+    for_each_list([&](const auto& a, const auto& b, std::size_t first) {
+      for (std::size_t p = 0; p < a.size(); ++p) {
+        lists_.pair_refs[fill[a[p]]++] = static_cast<std::uint32_t>(2 * (first + p));
+        lists_.pair_refs[fill[b[p]]++] = static_cast<std::uint32_t>(2 * (first + p) + 1);
+      }
+    });
   }
 
   // Wall triangles within reach of each body, at the walls' current pose.
   auto for_each_triangle = [&](std::size_t i, auto&& emit) {
     const Vec3& p = world.position[i];
-    const double reach = world.radius[i] + skin_;
+    // Polyhedra meet wall prisms, which reach behind the triangle (polyhedron_wall.hpp).
+    const double reach =
+        world.radius[i] + skin_ + (world.vertex_begin[i] != kNoElements ? wall_prism_depth_ : 0.0);
     for (std::size_t w = 0; w < walls.size(); ++w) {
       const Wall& wall = walls[w];
       const Vec3 local = p - world.wall_offset[w];

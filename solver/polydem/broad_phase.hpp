@@ -42,6 +42,7 @@ class BroadPhase {
 
  private:
   double skin_;
+  double wall_prism_depth_;
   Vec3 domain_lo_, domain_hi_;
   bool valid_ = false;
   std::vector<Vec3> reference_position_;

@@ -68,10 +68,14 @@ void write_particles_vtu(const std::filesystem::path& path, const Solver& solver
   const World& w = solver.world();
   const std::vector<ShapeTemplate>& templates = solver.scene().templates;
   const std::size_t bodies = w.body_count();
-  // One point per contact sphere: a sphere is one, a cluster its sub-spheres (at their world positions),
-  // so ParaView's Glyph filter scaled by `radius` draws the real geometry.
+  // Spheres and clusters: one point (a VTK_VERTEX cell) per contact sphere at its world position, so
+  // ParaView's Glyph filter scaled by `radius` draws the real geometry. Polyhedra: one VTK_POLYHEDRON cell
+  // per body on its world vertices, rendered as the solid itself (radius 0 on those points).
   std::size_t n = 0;
-  for (std::size_t i = 0; i < bodies; ++i) n += templates[w.template_index[i]].sphere_radii.size();
+  for (std::size_t i = 0; i < bodies; ++i) {
+    const ShapeTemplate& t = templates[w.template_index[i]];
+    n += t.kind == ShapeKind::kPolyhedron ? t.polyhedron->vertices().size() : t.sphere_radii.size();
+  }
   vtkNew<vtkUnstructuredGrid> grid;
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
@@ -86,33 +90,78 @@ void write_particles_vtu(const std::filesystem::path& path, const Solver& solver
   auto radius = scalar_array(c::kRadius, n);
   auto bounding = scalar_array(c::kBoundingRadius, n);
   auto center = vector_array(c::kCenter, n);
+  auto orientation = vector_array(c::kOrientation, n);
+  orientation->SetNumberOfComponents(4);
+  orientation->SetNumberOfTuples(static_cast<vtkIdType>(n));
   auto velocity = vector_array(c::kVelocity, n);
   auto vz = scalar_array(c::kVerticalVelocity, n);
   auto omega = vector_array(c::kAngularVelocity, n);
   auto force = vector_array(c::kForce, n);
+  // Body values per cell as well, for colouring the polyhedron solids.
+  vtkNew<vtkLongLongArray> cell_id;
+  cell_id->SetName(std::string(c::kId).c_str());
+  auto cell_velocity = vector_array(c::kVelocity, 0);
+  auto cell_vz = scalar_array(c::kVerticalVelocity, 0);
+  auto cell_omega = vector_array(c::kAngularVelocity, 0);
+  std::vector<int> cell_types;
   vtkNew<vtkCellArray> cells;
+  std::vector<vtkIdType> vertex_ids, face_stream;
   vtkIdType k = 0;
+  auto body_values = [&](std::size_t i, const ShapeTemplate& t, vtkIdType point, double r) {
+    id->SetValue(point, w.id[i]);
+    templ->SetValue(point, w.template_index[i]);
+    mass->SetValue(point, w.mass[i]);
+    radius->SetValue(point, r);
+    bounding->SetValue(point, w.radius[i]);
+    center->SetTuple(point, w.position[i].data());
+    const Quat& q = w.orientation[i];
+    const double wxyz[4] = {q.w(), q.x(), q.y(), q.z()};
+    orientation->SetTuple(point, wxyz);
+    velocity->SetTuple(point, w.velocity[i].data());
+    vz->SetValue(point, w.velocity[i].z());
+    omega->SetTuple(point, w.angular_velocity[i].data());
+    force->SetTuple(point, w.contact_force[i].data());
+    (void)t;
+  };
+  auto cell_values = [&](std::size_t i) {
+    cell_id->InsertNextValue(w.id[i]);
+    cell_velocity->InsertNextTuple(w.velocity[i].data());
+    cell_vz->InsertNextValue(w.velocity[i].z());
+    cell_omega->InsertNextTuple(w.angular_velocity[i].data());
+  };
   for (std::size_t i = 0; i < bodies; ++i) {
     const ShapeTemplate& t = templates[w.template_index[i]];
+    if (t.kind == ShapeKind::kPolyhedron) {
+      const PolyhedronShape& shape = *t.polyhedron;
+      const vtkIdType first = k;
+      vertex_ids.clear();
+      for (int v = 0; v < shape.vertex_count(); ++v, ++k) {
+        points->SetPoint(k, w.vertex_position[w.vertex_begin[i] + v].data());
+        body_values(i, t, k, 0.0);
+        vertex_ids.push_back(k);
+      }
+      // Face stream: per face its corner count, then the corners (global point ids), outward order.
+      face_stream.clear();
+      for (int f = 0; f < shape.face_count(); ++f) {
+        const std::span<const int> loop = shape.face_loop(f);
+        face_stream.push_back(static_cast<vtkIdType>(loop.size()));
+        for (int v : loop) face_stream.push_back(first + v);
+      }
+      grid->InsertNextCell(VTK_POLYHEDRON, static_cast<vtkIdType>(vertex_ids.size()), vertex_ids.data(),
+                           shape.face_count(), face_stream.data());
+      cell_values(i);
+      continue;
+    }
     for (std::size_t e = 0; e < t.sphere_radii.size(); ++e, ++k) {
       const Vec3& p =
           w.element_begin[i] == kNoElements ? w.position[i] : w.element_position[w.element_begin[i] + e];
       points->SetPoint(k, p.data());
-      id->SetValue(k, w.id[i]);
-      templ->SetValue(k, w.template_index[i]);
-      mass->SetValue(k, w.mass[i]);
-      radius->SetValue(k, t.sphere_radii[e]);
-      bounding->SetValue(k, w.radius[i]);
-      center->SetTuple(k, w.position[i].data());
-      velocity->SetTuple(k, w.velocity[i].data());
-      vz->SetValue(k, w.velocity[i].z());
-      omega->SetTuple(k, w.angular_velocity[i].data());
-      force->SetTuple(k, w.contact_force[i].data());
-      cells->InsertNextCell(1, &k);
+      body_values(i, t, k, t.sphere_radii[e]);
+      grid->InsertNextCell(VTK_VERTEX, 1, &k);
+      cell_values(i);
     }
   }
   grid->SetPoints(points);
-  grid->SetCells(VTK_VERTEX, cells);
   vtkPointData* pd = grid->GetPointData();
   pd->AddArray(id);
   pd->AddArray(templ);
@@ -120,11 +169,17 @@ void write_particles_vtu(const std::filesystem::path& path, const Solver& solver
   pd->AddArray(radius);
   pd->AddArray(bounding);
   pd->AddArray(center);
+  pd->AddArray(orientation);
   pd->AddArray(velocity);
   pd->AddArray(vz);
   pd->AddArray(omega);
   pd->AddArray(force);
   pd->SetActiveScalars(std::string(c::kRadius).c_str());
+  vtkCellData* cd = grid->GetCellData();
+  cd->AddArray(cell_id);
+  cd->AddArray(cell_velocity);
+  cd->AddArray(cell_vz);
+  cd->AddArray(cell_omega);
 
   vtkFieldData* fd = grid->GetFieldData();
   add_field(fd, c::kFieldTime, w.time);

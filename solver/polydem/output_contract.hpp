@@ -2,8 +2,10 @@
 // Changing a name here changes the file format: bump kFrameFormatVersion and keep readers of the old
 // version working.
 //
-// particles_NNNNNN.vtu  one point per sphere (clusters: per sub-sphere), VTK_VERTEX cells; per-point arrays
-//                       below, body-level values repeated on every point of the body.
+// particles_NNNNNN.vtu  spheres and clusters: one point per sphere (per sub-sphere), VTK_VERTEX cells;
+//                       polyhedra: one VTK_POLYHEDRON cell per body on its world vertices (radius 0).
+//                       Per-point arrays below, body-level values repeated on every point of the body;
+//                       per-cell arrays id, velocity, vertical_velocity, angular_velocity.
 // walls_NNNNNN.vtu      wall triangles at their pose at the frame time; cell array kWallId.
 // run.pvd               the collection: each frame's particle file (part 0) and wall file (part 1).
 // mass.csv              the solver's high-rate record of the hopper probe, columns kMassCsvHeader.
@@ -13,16 +15,20 @@
 
 namespace polydem::contract {
 
-inline constexpr int kFrameFormatVersion = 1;
+// Version 2 added polyhedron cells, `orientation` and the cell arrays; version-1 readers of points and
+// their arrays work unchanged.
+inline constexpr int kFrameFormatVersion = 2;
+inline constexpr int kOldestReadableFormatVersion = 1;
 
 // Per-point arrays of particles_NNNNNN.vtu.
-inline constexpr std::string_view kId = "id";                               // body id, Int64
-inline constexpr std::string_view kTemplate = "template";                   // template index, Int32
-inline constexpr std::string_view kMass = "mass";                           // body mass, kg
-inline constexpr std::string_view kRadius = "radius";                       // sphere (sub-sphere) radius, m
-inline constexpr std::string_view kBoundingRadius = "bounding_radius";      // body bounding radius, m
-inline constexpr std::string_view kCenter = "center";                       // body centre of mass, m (3)
-inline constexpr std::string_view kVelocity = "velocity";                   // body velocity, m/s (3)
+inline constexpr std::string_view kId = "id";                           // body id, Int64
+inline constexpr std::string_view kTemplate = "template";               // template index, Int32
+inline constexpr std::string_view kMass = "mass";                       // body mass, kg
+inline constexpr std::string_view kRadius = "radius";                   // sphere (sub-sphere) radius, m
+inline constexpr std::string_view kBoundingRadius = "bounding_radius";  // body bounding radius, m
+inline constexpr std::string_view kCenter = "center";                   // body centre of mass, m (3)
+inline constexpr std::string_view kOrientation = "orientation";  // body -> world unit quaternion (w, x, y, z)
+inline constexpr std::string_view kVelocity = "velocity";        // body velocity, m/s (3)
 inline constexpr std::string_view kVerticalVelocity = "vertical_velocity";  // body velocity z, m/s
 inline constexpr std::string_view kAngularVelocity = "angular_velocity";    // rad/s (3), world frame
 inline constexpr std::string_view kForce = "force";                         // total contact force, N (3)

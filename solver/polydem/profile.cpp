@@ -16,7 +16,10 @@ std::vector<std::pair<const char*, double>> fields(const StageProfile& p) {
           {"neighbours", p.neighbours},
           {"sphere_sphere", p.sphere_sphere},
           {"multi_sphere", p.multi_sphere},
+          {"polyhedron", p.polyhedron},
+          {"sphere_polyhedron", p.sphere_polyhedron},
           {"sphere_wall", p.sphere_wall},
+          {"polyhedron_wall", p.polyhedron_wall},
           {"gather", p.gather},
           {"kick", p.kick},
           {"probe", p.probe},
@@ -30,11 +33,11 @@ std::string StageProfile::table() const {
   const double sum = total();
   char line[128];
   for (const auto& [name, seconds] : fields(*this)) {
-    std::snprintf(line, sizeof line, "  %-14s %9.3f s %6.1f %%\n", name, seconds,
+    std::snprintf(line, sizeof line, "  %-17s %9.3f s %6.1f %%\n", name, seconds,
                   sum > 0.0 ? 100.0 * seconds / sum : 0.0);
     out += line;
   }
-  std::snprintf(line, sizeof line, "  %-14s %9.3f s  (%lld neighbour rebuilds)\n", "total", sum,
+  std::snprintf(line, sizeof line, "  %-17s %9.3f s  (%lld neighbour rebuilds)\n", "total", sum,
                 neighbour_rebuilds);
   out += line;
   return out;

@@ -9,12 +9,15 @@ namespace polydem {
 struct StageProfile {
   double kick_drift = 0.0;  // s
   double walls = 0.0;
-  double elements = 0.0;  // cluster contact-sphere poses
+  double elements = 0.0;  // cluster contact-sphere and polyhedron vertex poses
   double sink = 0.0;
   double neighbours = 0.0;
   double sphere_sphere = 0.0;
   double multi_sphere = 0.0;  // pairs with a cluster
+  double polyhedron = 0.0;    // polyhedron pairs (common plane and contact points)
+  double sphere_polyhedron = 0.0;
   double sphere_wall = 0.0;
+  double polyhedron_wall = 0.0;
   double gather = 0.0;
   double kick = 0.0;
   double probe = 0.0;
@@ -22,8 +25,8 @@ struct StageProfile {
   long long neighbour_rebuilds = 0;
 
   double total() const {
-    return kick_drift + walls + elements + sink + neighbours + sphere_sphere + multi_sphere + sphere_wall +
-           gather + kick + probe + output;
+    return kick_drift + walls + elements + sink + neighbours + sphere_sphere + multi_sphere + polyhedron +
+           sphere_polyhedron + sphere_wall + polyhedron_wall + gather + kick + probe + output;
   }
   // One line per stage with seconds and share of the total.
   std::string table() const;

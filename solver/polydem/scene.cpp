@@ -47,6 +47,39 @@ ShapeTemplate make_cluster_template(std::string name, std::vector<Vec3> centers,
   return t;
 }
 
+ShapeTemplate make_polyhedron_template(std::string name, std::shared_ptr<const PolyhedronShape> shape,
+                                       double density) {
+  ShapeTemplate t;
+  t.name = std::move(name);
+  t.kind = ShapeKind::kPolyhedron;
+  t.bounding_radius = shape->bounding_radius();
+  t.radius = t.bounding_radius;
+  t.density = density;
+  const PolyhedronMass m = shape->mass_properties(density);
+  t.mass = m.mass;
+  t.principal_inertia = m.principal_inertia;
+  t.rotation_free = false;
+  std::ostringstream s;
+  s << "template " << t.name << ": polyhedron " << shape->label() << ", " << shape->triangle_count()
+    << " triangles, " << shape->vertex_count() << " vertices, " << shape->face_count() << " faces, "
+    << shape->edge_count() << " edges; volume " << shape->volume() << " m^3, mass " << t.mass
+    << " kg, bounding radius " << t.bounding_radius << " m, principal inertia " << t.principal_inertia.x()
+    << " " << t.principal_inertia.y() << " " << t.principal_inertia.z() << " kg m^2";
+  t.summary = s.str();
+  t.polyhedron = std::move(shape);
+  return t;
+}
+
+double wall_prism_depth(const Scene& scene) {
+  double smallest = std::numeric_limits<double>::infinity();
+  for (const ShapeTemplate& t : scene.templates) {
+    if (t.kind == ShapeKind::kPolyhedron) smallest = std::min(smallest, t.bounding_radius);
+  }
+  if (!std::isfinite(smallest)) return 0.0;
+  return scene.polyhedron_contact.wall_prism_depth > 0.0 ? scene.polyhedron_contact.wall_prism_depth
+                                                         : 0.5 * smallest;
+}
+
 double normal_damping(const ContactModel& model, double reduced_mass) {
   const double log_e = std::log(model.restitution);
   return -2.0 * log_e * std::sqrt(reduced_mass * model.normal_stiffness) /

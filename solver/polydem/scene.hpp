@@ -4,10 +4,14 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "polydem/common_plane.hpp"
+#include "polydem/contact_points.hpp"
+#include "polydem/polyhedron_shape.hpp"
 #include "polydem/types.hpp"
 #include "polydem/wall_mesh.hpp"
 
@@ -22,8 +26,9 @@ struct ContactModel {
 };
 
 // A sphere is one contact sphere at the centre of mass; a cluster (multi-sphere particle, Hoehner et al.
-// 2012, 2.2) is several rigidly joined, possibly overlapping contact spheres.
-enum class ShapeKind { kSphere, kCluster };
+// 2012, 2.2) is several rigidly joined, possibly overlapping contact spheres; a polyhedron (2.3) is a
+// convex polyhedron in contact through the common plane (3).
+enum class ShapeKind { kSphere, kCluster, kPolyhedron };
 
 // A body shape with its mass properties in the body frame (principal axes, origin at the centre of mass).
 struct ShapeTemplate {
@@ -34,9 +39,11 @@ struct ShapeTemplate {
   double density = 0.0;          // kg/m^3
   double mass = 0.0;             // kg
   Vec3 principal_inertia = Vec3::Zero();  // kg m^2
-  // Contact spheres in the body frame; one at the origin for a sphere.
+  // Contact spheres in the body frame; one at the origin for a sphere, none for a polyhedron.
   std::vector<Vec3> sphere_centers;  // m
   std::vector<double> sphere_radii;  // m
+  // The geometry of a polyhedron (body frame = the shape's principal frame), shared by its bodies.
+  std::shared_ptr<const PolyhedronShape> polyhedron;
   // True when orientation cannot matter: isotropic inertia and every contact sphere at the centre of
   // mass. Such bodies skip the rotation update, as spheres do.
   bool rotation_free = true;
@@ -49,9 +56,22 @@ ShapeTemplate make_sphere_template(std::string name, double radius, double densi
 ShapeTemplate make_cluster_template(std::string name, std::vector<Vec3> centers, std::vector<double> radii,
                                     double density, double mass, const Vec3& principal_inertia);
 
+// A polyhedron body of the given density; bounding radius and mass properties from the shape.
+ShapeTemplate make_polyhedron_template(std::string name, std::shared_ptr<const PolyhedronShape> shape,
+                                       double density);
+
 // How the forces of a body pair with several contact points combine: the mean (Hoehner et al. 2012,
 // eqs. 3-4 and 7-8; keeps the pair's effective stiffness at k_n) or the sum.
 enum class MultiContact { kMean, kSum };
+
+// How polyhedra touch (Hoehner et al. 2012, 3): the plane search and the contact-point definition.
+struct PolyhedronContact {
+  CommonPlaneSettings plane;
+  ContactPointSettings points;
+  // Polyhedron-wall contacts: each wall triangle is a prism of this depth behind the wall (m), so the
+  // same plane search serves them (solver/DESIGN.md). 0: half the smallest polyhedron bounding radius.
+  double wall_prism_depth = 0.0;
+};
 
 struct BodyInit {
   int template_index = 0;
@@ -84,6 +104,7 @@ struct Scene {
   ContactModel particle_particle;
   ContactModel particle_wall;
   MultiContact multi_contact = MultiContact::kMean;
+  PolyhedronContact polyhedron_contact;
   std::vector<ShapeTemplate> templates;
   std::vector<Wall> walls;
   std::vector<BodyInit> bodies;
@@ -97,6 +118,10 @@ struct Scene {
 };
 
 inline constexpr double kMinStepsPerContact = 20.0;
+
+// The depth of the wall prisms polyhedra meet (PolyhedronContact::wall_prism_depth resolved; 0 when the
+// scene has no polyhedra).
+double wall_prism_depth(const Scene& scene);
 
 // Duration of an undamped-to-damped linear contact between masses with reduced mass m_eff (eq. E1 of
 // paper-numbers.md 7e): t_c = pi / sqrt(k/m_eff - (c/2m_eff)^2).

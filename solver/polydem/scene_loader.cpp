@@ -98,16 +98,24 @@ const std::vector<KeySpec>& key_specs() {
        0,
        kInf},
       {{"particles.shape", "sphere", "",
-        "sphere, cls1, cls2, cls3 (clusters of 30/20/10 sub-spheres, meshes/clsN.clu) or cluster (file in "
-        "particles.shape_file)"},
+        "sphere, cls1, cls2, cls3 (clusters of 30/20/10 sub-spheres, meshes/clsN.clu), ps1, ps2, ps3 "
+        "(polyhedra of 112/24/12 triangles, meshes/ps1.obj, ps2.obj, cube.obj), cluster or polyhedron (file "
+        "in particles.shape_file)"},
        KeyType::kText},
       {{"particles.shape_file", "", "",
-        "cluster template (.clu) for shape = cluster, relative to the scene file"},
+        "template for shape = cluster (.clu) or polyhedron (closed convex .obj or .stl mesh, m), relative "
+        "to the scene file"},
+       KeyType::kText},
+      {{"particles.sizing", "inscribed", "",
+        "polyhedra: inscribed (the mesh as it is; the committed meshes have their vertices on the d = 25 mm "
+        "sphere, reading A) or circumscribed (scaled so the nearest face plane is at the mesh's bounding "
+        "radius: the sphere inscribed in the polyhedron, reading B; the cube then has edge d)"},
        KeyType::kText},
       {{"particles.mesh_dir", "../meshes", "",
         "where the named shapes (cls1, ...) live, relative to the scene file"},
        KeyType::kText},
-      {{"particles.shape_scale", "1.0", "-", "factor applied to template coordinates (clusters), > 0"},
+      {{"particles.shape_scale", "1.0", "-",
+        "factor applied to template coordinates (clusters, polyhedra), > 0"},
        KeyType::kReal,
        0,
        kInf,
@@ -118,7 +126,26 @@ const std::vector<KeySpec>& key_specs() {
        kInf,
        true},
       {{"particles.multi_contact", "mean", "",
-        "mean (Hoehner et al. eqs. 3-4) or sum of the forces of a body pair's contact points (clusters)"},
+        "mean (Hoehner et al. eqs. 3-4, 7-8) or sum of the forces of a body pair's contact points (clusters, "
+        "polyhedra)"},
+       KeyType::kText},
+      {{"polyhedra.common_plane", "fcp", "",
+        "common-plane search: fcp (Fast Common Plane of Nezami et al. with the separation loop) or cundall "
+        "(Cundall's iterative rotation)"},
+       KeyType::kText},
+      {{"polyhedra.contact_points", "2", "",
+        "contact points: 2 (vertices inside the other body plus edge crossings, Hoehner's approach #2) or 1 "
+        "(every vertex beyond the plane, approach #1)"},
+       KeyType::kText},
+      {{"polyhedra.separation_growth", "1.5", "-",
+        "kappa > 1: factor by which FCP grows the temporary separation of overlapping bodies"},
+       KeyType::kReal,
+       1,
+       100,
+       true},
+      {{"polyhedra.wall_prism_depth", "auto", "m",
+        "depth of the prism behind each wall triangle that polyhedra meet; auto: half the polyhedron's "
+        "bounding radius"},
        KeyType::kText},
       {{"particles.density", "950", "kg/m^3", "solid density, > 0"}, KeyType::kReal, 0, kInf, true},
       {{"particles.stiffness", "1e5", "N/m", "linear normal stiffness k_n particle-particle, > 0"},
@@ -438,8 +465,62 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
       v.fail(shape == "cluster" ? "particles.shape_file" : "particles.shape", e.what());
     }
     scene.notes.push_back(scene.templates.back().summary);
+  } else if (shape == "ps1" || shape == "ps2" || shape == "ps3" || shape == "polyhedron") {
+    const std::string mesh = shape == "ps3" ? "cube.obj" : shape + ".obj";
+    std::filesystem::path file = shape == "polyhedron"
+                                     ? std::filesystem::path(v.raw("particles.shape_file"))
+                                     : std::filesystem::path(v.raw("particles.mesh_dir")) / mesh;
+    if (file.empty()) v.fail("particles.shape_file", "shape = polyhedron needs a mesh file");
+    if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
+    const std::string sizing = v.raw("particles.sizing");
+    if (sizing != "inscribed" && sizing != "circumscribed")
+      v.fail("particles.sizing", "expected inscribed or circumscribed, got '" + sizing + "'");
+    try {
+      double scale = v.real("particles.shape_scale");
+      auto polyhedron = std::make_shared<PolyhedronShape>(PolyhedronShape::read(file.string(), scale));
+      if (sizing == "circumscribed") {
+        double nearest = std::numeric_limits<double>::infinity();
+        for (const PolyhedronFace& f : polyhedron->faces()) nearest = std::min(nearest, f.offset);
+        scale *= polyhedron->bounding_radius() / nearest;
+        polyhedron = std::make_shared<PolyhedronShape>(PolyhedronShape::read(file.string(), scale));
+      }
+      scene.templates.push_back(make_polyhedron_template(shape, std::move(polyhedron), density));
+    } catch (const InputError& e) {
+      v.fail(shape == "polyhedron" ? "particles.shape_file" : "particles.shape", e.what());
+    }
+    scene.notes.push_back(scene.templates.back().summary);
   } else {
-    v.fail("particles.shape", "unknown shape '" + shape + "'; expected sphere, cls1, cls2, cls3 or cluster");
+    v.fail("particles.shape",
+           "unknown shape '" + shape +
+               "'; expected sphere, cls1, cls2, cls3, ps1, ps2, ps3, cluster or polyhedron");
+  }
+
+  PolyhedronContact& poly = scene.polyhedron_contact;
+  const std::string plane = v.raw("polyhedra.common_plane");
+  if (plane == "fcp") {
+    poly.plane.method = CommonPlaneMethod::kFastCommonPlane;
+  } else if (plane == "cundall") {
+    poly.plane.method = CommonPlaneMethod::kCundall;
+  } else {
+    v.fail("polyhedra.common_plane", "expected fcp or cundall, got '" + plane + "'");
+  }
+  const std::string points = v.raw("polyhedra.contact_points");
+  if (points == "2") {
+    poly.points.method = ContactPointMethod::kInsideVerticesAndEdgeCrossings;
+  } else if (points == "1") {
+    poly.points.method = ContactPointMethod::kPenetratingVertices;
+  } else {
+    v.fail("polyhedra.contact_points",
+           "expected 1 or 2 (the paper's approaches #1 and #2), got '" + points + "'");
+  }
+  poly.plane.separation_growth = v.real("polyhedra.separation_growth");
+  if (v.raw("polyhedra.wall_prism_depth") != "auto") {
+    const std::string& text = v.raw("polyhedra.wall_prism_depth");
+    char* end = nullptr;
+    poly.wall_prism_depth = std::strtod(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size() || !(poly.wall_prism_depth > 0.0) ||
+        !std::isfinite(poly.wall_prism_depth))
+      v.fail("polyhedra.wall_prism_depth", "expected auto or a depth in m > 0, got '" + text + "'");
   }
   const ShapeTemplate& shape_t = scene.templates.back();
 

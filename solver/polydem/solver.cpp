@@ -8,6 +8,7 @@
 #include "polydem/error.hpp"
 #include "polydem/integrator.hpp"
 #include "polydem/multi_sphere.hpp"
+#include "polydem/sphere_polyhedron.hpp"
 #include "polydem/sphere_wall.hpp"
 
 namespace polydem {
@@ -74,6 +75,12 @@ Solver::Solver(Scene scene, int threads)
   w.contact_force.assign(n, Vec3::Zero());
   w.discharged.assign(n, 0);
   w.wall_springs.assign(n, WallSprings{});
+  const bool polyhedra = std::any_of(scene_.templates.begin(), scene_.templates.end(),
+                                     [](const ShapeTemplate& t) { return t.kind == ShapeKind::kPolyhedron; });
+  if (polyhedra) {
+    w.wall_planes.assign(n, WallPlanes{});
+    wall_prisms_ = build_wall_prisms(scene_.walls, wall_prism_depth(scene_));
+  }
   w.wall_offset.assign(scene_.walls.size(), Vec3::Zero());
   w.wall_velocity.assign(scene_.walls.size(), Vec3::Zero());
   if (scene_.walls.size() > kMaxWalls)
@@ -100,6 +107,7 @@ Solver::Solver(Scene scene, int threads)
 
   move_walls();
   pose_elements(world_, scene_.templates, parallel_);
+  pose_vertices(world_, scene_.templates, parallel_);
   evaluate_forces();
 }
 
@@ -118,6 +126,7 @@ void Solver::step() {
   {
     StageTimer t(profile_.elements);
     pose_elements(world_, scene_.templates, parallel_);
+    pose_vertices(world_, scene_.templates, parallel_);
   }
   {
     StageTimer t(profile_.sink);
@@ -189,26 +198,36 @@ void Solver::remove_sunk_bodies() {
   compact(w.orientation, keep), compact(w.velocity, keep), compact(w.angular_velocity, keep);
   compact(w.angular_momentum, keep), compact(w.force, keep), compact(w.torque, keep);
   compact(w.contact_force, keep), compact(w.discharged, keep), compact(w.wall_springs, keep);
+  compact(w.wall_planes, keep);
   assign_elements();
   pose_elements(w, scene_.templates, parallel_);
+  pose_vertices(w, scene_.templates, parallel_);
 
   // Pairs with a removed body go; the rest keep their history under the new indices.
   remap_pairs(w.sphere_pairs, w.sphere_pairs.spring, keep, new_index);
   remap_pairs(w.multi_pairs, w.multi_pairs.springs, keep, new_index);
+  remap_pairs(w.polyhedron_pairs, w.polyhedron_pairs.history, keep, new_index);
+  remap_pairs(w.sphere_polyhedron_pairs, w.sphere_polyhedron_pairs.springs, keep, new_index);
   broad_phase_.invalidate();
 }
 
 void Solver::assign_elements() {
   World& w = world_;
   w.element_begin.assign(w.body_count(), kNoElements);
-  std::uint32_t next = 0;
+  w.vertex_begin.assign(w.body_count(), kNoElements);
+  std::uint32_t next = 0, next_vertex = 0;
   for (std::size_t i = 0; i < w.body_count(); ++i) {
     const ShapeTemplate& t = scene_.templates[w.template_index[i]];
+    if (t.kind == ShapeKind::kPolyhedron) {
+      w.vertex_begin[i] = next_vertex;
+      next_vertex += static_cast<std::uint32_t>(t.polyhedron->vertex_count());
+    }
     if (t.kind != ShapeKind::kCluster) continue;
     w.element_begin[i] = next;
     next += static_cast<std::uint32_t>(t.sphere_centers.size());
   }
   w.element_position.resize(next);
+  w.vertex_position.resize(next_vertex);
 }
 
 void Solver::update_neighbours() {
@@ -220,26 +239,56 @@ void Solver::update_neighbours() {
 
 void Solver::collide() {
   const double dt = scene_.time_step;
+  World& w = world_;
+  const std::size_t sphere_pairs = w.sphere_pairs.size(), multi_pairs = w.multi_pairs.size(),
+                    polyhedron_pairs = w.polyhedron_pairs.size();
   {
     StageTimer t(profile_.sphere_sphere);
-    collide_sphere_sphere(world_, table_, dt, parallel_, pair_contributions_, pair_guard_);
+    collide_sphere_sphere(w, table_, dt, parallel_, pair_contributions_, pair_guard_);
   }
   if (pair_guard_.first() != OverlapGuard::kNone)
-    fail_overlap(world_.sphere_pairs.a[pair_guard_.first()], "another sphere");
+    fail_overlap(w.sphere_pairs.a[pair_guard_.first()], "another sphere");
+  // Contribution slots follow the broad phase's numbering: the lists one after the other.
+  pair_contributions_.resize(
+      2 * (sphere_pairs + multi_pairs + polyhedron_pairs + w.sphere_polyhedron_pairs.size()));
+  BodyContribution* slots = pair_contributions_.data();
   {
     StageTimer t(profile_.multi_sphere);
-    pair_contributions_.resize(2 * (world_.sphere_pairs.size() + world_.multi_pairs.size()));
-    collide_multi_sphere(world_, scene_.templates, table_, scene_.multi_contact, dt, parallel_,
-                         pair_contributions_.data() + 2 * world_.sphere_pairs.size(), multi_guard_);
+    collide_multi_sphere(w, scene_.templates, table_, scene_.multi_contact, dt, parallel_,
+                         slots + 2 * sphere_pairs, multi_guard_);
   }
   if (multi_guard_.first() != OverlapGuard::kNone)
-    fail_overlap(world_.multi_pairs.a[multi_guard_.first()], "another body");
+    fail_overlap(w.multi_pairs.a[multi_guard_.first()], "another body");
+  {
+    StageTimer t(profile_.polyhedron);
+    collide_polyhedron_pairs(w, scene_.templates, table_, scene_.polyhedron_contact, scene_.multi_contact, dt,
+                             parallel_, slots + 2 * (sphere_pairs + multi_pairs), polyhedron_guard_,
+                             polyhedron_work_);
+  }
+  if (polyhedron_guard_.first() != OverlapGuard::kNone)
+    fail_overlap(w.polyhedron_pairs.a[polyhedron_guard_.first()], "another polyhedron");
+  {
+    StageTimer t(profile_.sphere_polyhedron);
+    collide_sphere_polyhedron(w, scene_.templates, table_, scene_.multi_contact, dt, parallel_,
+                              slots + 2 * (sphere_pairs + multi_pairs + polyhedron_pairs),
+                              sphere_polyhedron_guard_);
+  }
+  if (sphere_polyhedron_guard_.first() != OverlapGuard::kNone)
+    fail_overlap(w.sphere_polyhedron_pairs.a[sphere_polyhedron_guard_.first()], "another body");
   {
     StageTimer t(profile_.sphere_wall);
-    collide_sphere_wall(world_, scene_.walls, scene_.templates, broad_phase_.lists(), table_,
-                        scene_.multi_contact, dt, parallel_, wall_force_, wall_torque_, wall_guard_);
+    collide_sphere_wall(w, scene_.walls, scene_.templates, broad_phase_.lists(), table_, scene_.multi_contact,
+                        dt, parallel_, wall_force_, wall_torque_, wall_guard_);
   }
   if (wall_guard_.first() != OverlapGuard::kNone) fail_overlap(wall_guard_.first(), "a wall");
+  {
+    StageTimer t(profile_.polyhedron_wall);
+    collide_polyhedron_wall(w, scene_.walls, wall_prisms_, scene_.templates, broad_phase_.lists(), table_,
+                            scene_.polyhedron_contact, scene_.multi_contact, dt, parallel_, wall_force_,
+                            wall_torque_, polyhedron_wall_guard_, polyhedron_work_);
+  }
+  if (polyhedron_wall_guard_.first() != OverlapGuard::kNone)
+    fail_overlap(polyhedron_wall_guard_.first(), "a wall");
 }
 
 void Solver::fail_overlap(std::size_t body, const char* what) const {

@@ -9,6 +9,8 @@
 #include "polydem/contact_table.hpp"
 #include "polydem/overlap_guard.hpp"
 #include "polydem/parallel.hpp"
+#include "polydem/polyhedron_pair.hpp"
+#include "polydem/polyhedron_wall.hpp"
 #include "polydem/profile.hpp"
 #include "polydem/scene.hpp"
 #include "polydem/sphere_sphere.hpp"
@@ -38,6 +40,8 @@ class Solver {
   World& world() { return world_; }
   const StageProfile& profile() const { return profile_; }
   StageProfile& profile() { return profile_; }
+  // Common-plane queries, touching contacts and contact points of the polyhedron kernels so far.
+  const PolyhedronWork& polyhedron_work() const { return polyhedron_work_; }
   int threads() const { return parallel_.threads(); }
   double shortest_contact_time() const { return shortest_contact_; }
   double speed_bound() const { return max_speed_; }
@@ -68,11 +72,16 @@ class Solver {
   StageProfile profile_;
   double shortest_contact_ = 0.0;
   double max_speed_ = 0.0;
+  WallPrisms wall_prisms_;
+  PolyhedronWork polyhedron_work_;
   std::vector<BodyContribution> pair_contributions_;
   std::vector<Vec3> wall_force_, wall_torque_;
   OverlapGuard pair_guard_{kMaxOverlapFraction};
   OverlapGuard wall_guard_{kMaxOverlapFraction};
   OverlapGuard multi_guard_{kMaxOverlapFraction};
+  OverlapGuard polyhedron_guard_{kMaxOverlapFraction};
+  OverlapGuard sphere_polyhedron_guard_{kMaxOverlapFraction};
+  OverlapGuard polyhedron_wall_guard_{kMaxOverlapFraction};
 };
 
 }  // namespace polydem

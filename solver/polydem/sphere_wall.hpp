@@ -23,7 +23,8 @@ namespace polydem {
 // At most this many walls in a scene (per-wall accumulators of cluster contacts live on the stack).
 inline constexpr std::size_t kMaxWalls = 64;
 
-// Writes each body's total wall force and torque into force[i], torque[i]. A sphere body sums its
+// Writes each sphere or cluster body's total wall force and torque into force[i], torque[i] (polyhedra
+// are left alone). A sphere body sums its
 // touches; a cluster body takes, per wall, the mean (or sum, per `mode`) over its contact spheres'
 // touches with that wall. Bodies deeper than the guard's fraction are reported by array index.
 void collide_sphere_wall(World& world, const std::vector<Wall>& walls,

@@ -40,6 +40,33 @@ struct MultiSpherePairs {
 
 inline constexpr std::uint32_t kNoElements = 0xffffffffu;
 
+// The history of a polyhedron pair (Hoehner et al. 2012, 3): the last common plane, which warm-starts
+// the next search, and one tangential spring for the pair's contact (see polyhedron_pair.hpp).
+struct PlaneHistory {  // trivially constructible, see WallSpring
+  Vec3 normal;         // unit, from body a to body b
+  double gap;          // m
+  Vec3 spring;         // m
+  std::uint8_t valid;  // 0: no plane yet (the bounding spheres were apart), start cold
+};
+struct PolyhedronPairs {
+  std::vector<std::uint32_t> a, b;  // array indices, a < b
+  std::vector<PlaneHistory> history;
+  std::size_t size() const { return a.size(); }
+};
+
+// Per body, the planes of its contacts with wall prisms (polyhedron_wall.hpp), keyed by wall triangle,
+// to warm-start the search. The tangential springs are in WallSprings, keyed by facet.
+struct WallPlane {
+  std::uint64_t key;  // wall << 32 | triangle
+  Vec3 normal;        // unit, from the body to the wall
+  double gap;         // m
+};
+inline constexpr int kMaxWallPlanes = 32;
+struct WallPlanes {
+  int count = 0;
+  std::array<WallPlane, kMaxWallPlanes> items;
+};
+
 // One sphere-wall contact's history. The key names the wall feature (see sphere_wall.hpp) so a sphere
 // sliding across the triangles of one flat facet keeps its spring.
 // Trivially constructible on purpose: the fixed-size arrays below are created per body per step, and
@@ -82,11 +109,18 @@ struct World {
   // element_begin[i] indexes element_position for a cluster body, kNoElements for others.
   std::vector<std::uint32_t> element_begin;
   std::vector<Vec3> element_position;
+  // World positions of the vertices of polyhedron bodies, likewise (kNoElements for other bodies).
+  std::vector<std::uint32_t> vertex_begin;
+  std::vector<Vec3> vertex_position;
 
   // Contact store.
   SpherePairs sphere_pairs;
   MultiSpherePairs multi_pairs;
+  PolyhedronPairs polyhedron_pairs;
+  // A sphere or cluster with a polyhedron: a spring per contact sphere (SubSpring::sphere_b = 0).
+  MultiSpherePairs sphere_polyhedron_pairs;
   std::vector<WallSprings> wall_springs;  // per body
+  std::vector<WallPlanes> wall_planes;    // per body when the scene has polyhedra, else empty
 
   // Wall poses.
   std::vector<Vec3> wall_offset;    // m

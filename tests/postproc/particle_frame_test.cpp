@@ -42,7 +42,7 @@ TEST(ParticleFrame, ReadsFieldDataAndBodies) {
   write_particle_frame(file, SyntheticFrame{0.75, {body(7, 1.5, 1.0), body(9, 2.0, 1.0)}}, settings);
   const ParticleFrame frame = read_particle_frame(file);
   EXPECT_EQ(frame.time, 0.75);
-  EXPECT_EQ(frame.format_version, contract::kFrameFormatVersion);
+  EXPECT_EQ(frame.format_version, settings.format_version);
   EXPECT_EQ(frame.probe_floor_z, 0.125);
   EXPECT_EQ(frame.initial_mass, 3.5);
   EXPECT_EQ(frame.gate_open_end_time, 1.2);
@@ -173,10 +173,12 @@ TEST(ParticleFrame, AcceptsFormatVersionAsInt32OrFloat64) {
 TEST(ParticleFrame, RejectsAnUnknownFormatVersion) {
   ScratchDir dir;
   SyntheticRunSettings settings;
-  settings.format_version = 2;
+  settings.format_version = contract::kFrameFormatVersion + 1;
   const auto file = dir.path() / "particles_000000.vtu";
   write_particle_frame(file, SyntheticFrame{0.0, {body(1, 1.0, 1.0)}}, settings);
-  EXPECT_NE(read_error(file).find("format_version 2 is not supported"), std::string::npos);
+  EXPECT_NE(read_error(file).find("format_version " + std::to_string(contract::kFrameFormatVersion + 1) +
+                                  " is not supported"),
+            std::string::npos);
 }
 
 TEST(ParticleFrame, CorruptOrMissingFileNamesTheFile) {

@@ -28,7 +28,7 @@ struct SyntheticRunSettings {
   double probe_floor_z = 0.0;       // m
   double initial_mass = 10.0;       // kg
   double gate_open_end_time = 0.2;  // s
-  int format_version = 1;
+  int format_version = 1;           // version 1 (no polyhedra): readers must still accept it
   bool format_version_as_int32 = false;
   std::set<std::string> omitted_point_arrays;  // contract arrays not written
   std::set<std::string> omitted_field_arrays;

@@ -1,0 +1,51 @@
+// Narrow phase for polyhedron-polyhedron pairs (Hoehner et al. 2012, 3).
+//
+// Per candidate pair: bounding spheres first; then the common plane (Cundall or FCP, warm-started from
+// the plane kept in the pair's history), then the contact points (#1 or #2) on it.
+//
+// Force. Every contact point carries the same overlap -g and the same normal (contact_points.hpp), so the
+// mean of eqs. 7-8 has the elastic force k_n (-g) n, and a linear dashpot evaluated at the mean of the
+// points' velocities, which is the velocity at their centroid. We therefore evaluate the law once, at the
+// centroid of the points, with one tangential spring per pair (the points of a face-face contact come and
+// go from step to step; a spring per point would lose its history each time). The moment is the force's
+// moment about the centroid lever; it equals the mean of the point moments for the elastic part and
+// differs only in the dashpot's spread across the points, a term of order c_n |w| (patch size)^2.
+// Summation (particles.multi_contact = sum) multiplies the pair force by the number of points.
+//
+// Approach #1 applies the force to each body at the centroid of its *own* penetrating vertices ("each
+// polyhedron is checked separately", 3): forces balance, moments do not, and that is what keeps the
+// paper's Fig. 5 cube from tipping. Approach #2 applies it to both at the centroid of all points.
+#pragma once
+
+#include <vector>
+
+#include "polydem/contact_table.hpp"
+#include "polydem/overlap_guard.hpp"
+#include "polydem/parallel.hpp"
+#include "polydem/scene.hpp"
+#include "polydem/sphere_sphere.hpp"
+#include "polydem/world.hpp"
+
+namespace polydem {
+
+// Work counters of the polyhedron kernels, summed over a run (for the profile and the benchmarks).
+struct PolyhedronWork {
+  std::int64_t plane_queries = 0;   // common-plane searches
+  std::int64_t touching = 0;        // of which found an overlap
+  std::int64_t contact_points = 0;  // points over the touching pairs
+};
+
+// Writes slots out[2p] (body a) and out[2p + 1] (body b) for every pair p of world.polyhedron_pairs.
+// Pairs deeper than the guard's fraction of the smaller bounding radius are reported by pair index.
+void collide_polyhedron_pairs(World& world, const std::vector<ShapeTemplate>& templates,
+                              const ContactTable& table, const PolyhedronContact& settings, MultiContact mode,
+                              double dt, const Parallelism& parallel, BodyContribution* out,
+                              OverlapGuard& guard, PolyhedronWork& work);
+
+// World positions of every polyhedron body's vertices (world.vertex_position).
+void pose_vertices(World& world, const std::vector<ShapeTemplate>& templates, const Parallelism& parallel);
+
+// The world-space view of polyhedron body i (its vertices must have been posed).
+PolyhedronView polyhedron_view(const World& world, const ShapeTemplate& shape, std::size_t i);
+
+}  // namespace polydem
