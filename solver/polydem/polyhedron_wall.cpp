@@ -7,6 +7,7 @@
 
 #include "polydem/contact_law.hpp"
 #include "polydem/error.hpp"
+#include "polydem/geometry.hpp"
 
 namespace polydem {
 
@@ -48,6 +49,7 @@ WallPrism make_prism(const Wall& wall, std::size_t t, double depth,
   prism.centroid = s.input_centroid();
   prism.normal = n;
   prism.corner = v[0];
+  prism.triangle = {v[0], v[1], v[2]};
   prism.facet = wall.facet[t];
   // Which input vertex each shape vertex is (all six survive: each has three faces).
   std::vector<int> input_of(s.vertex_count(), -1);
@@ -156,6 +158,14 @@ void collide_polyhedron_wall(World& w, const std::vector<Wall>& walls, const Wal
         const Vec3& offset = w.wall_offset[ref.wall];
         const double height = prism.normal.dot(x - prism.corner - offset);
         if (height >= radius) continue;  // the body cannot reach the triangle's plane
+        // In front of the plane, the prism's nearest point to the centre is on the triangle itself.
+        if (height >= 0.0) {
+          const Vec3 local = x - offset;
+          const Vec3& p0 = prism.triangle[0];
+          if ((closest_point_on_triangle(local, p0, prism.triangle[1], prism.triangle[2]).point - local)
+                  .squaredNorm() >= radius * radius)
+            continue;
+        }
         scratch.prism_vertices.resize(prism.rest_vertices.size());
         for (std::size_t m = 0; m < prism.rest_vertices.size(); ++m)
           scratch.prism_vertices[m] = prism.rest_vertices[m] + offset;

@@ -18,6 +18,7 @@
 // orifice rim); the overlap guard stops runs long before a vertex could pass through a prism.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -36,8 +37,9 @@ struct WallPrism {
   std::vector<Vec3> rest_vertices;  // m, world positions at zero wall offset, in shape vertex order
   Vec3 centroid = Vec3::Zero();     // m, the shape's body origin at zero offset
   Mat3 rotation = Mat3::Identity();
-  Vec3 normal = Vec3::UnitZ();  // the wall triangle's unit normal (towards the bodies)
-  Vec3 corner = Vec3::Zero();   // m, a vertex of the triangle at zero offset
+  Vec3 normal = Vec3::UnitZ();   // the wall triangle's unit normal (towards the bodies)
+  Vec3 corner = Vec3::Zero();    // m, a vertex of the triangle at zero offset
+  std::array<Vec3, 3> triangle;  // m, the wall triangle at zero offset
   int facet = 0;
   std::vector<char> interior_vertex;  // per shape vertex: inside the facet, not on its boundary
   std::vector<char> interior_edge;    // per shape edge: an edge between two triangles of the facet
