@@ -85,6 +85,20 @@ int main(int argc, char** argv) {
       pair_evaluations > 0 ? 1e9 * p.sphere_sphere / pair_evaluations : 0.0, sub_contacts / body_steps,
       sub_contacts > 0 ? 1e9 * p.multi_sphere / sub_contacts : 0.0,
       static_cast<unsigned long long>(solver.state_hash()));
+  const polydem::PolyhedronWork& pw = solver.polyhedron_pair_work();
+  const polydem::PolyhedronWork& ww = solver.polyhedron_wall_work();
+  if (pw.plane_queries + ww.plane_queries > 0) {
+    // Per touching contact per step: the stage time over the contacts that had an overlap.
+    std::printf(
+        "polyhedra pair_queries_per_body_step=%.3f pair_contacts_per_body_step=%.3f points_per_contact=%.2f "
+        "ns_per_pair_query=%.1f ns_per_pair_contact=%.1f wall_queries_per_body_step=%.3f "
+        "wall_contacts_per_body_step=%.3f ns_per_wall_contact=%.1f\n",
+        pw.plane_queries / body_steps, pw.touching / body_steps,
+        pw.touching > 0 ? static_cast<double>(pw.contact_points) / pw.touching : 0.0,
+        pw.plane_queries > 0 ? 1e9 * p.polyhedron / pw.plane_queries : 0.0,
+        pw.touching > 0 ? 1e9 * p.polyhedron / pw.touching : 0.0, ww.plane_queries / body_steps,
+        ww.touching / body_steps, ww.touching > 0 ? 1e9 * p.polyhedron_wall / ww.touching : 0.0);
+  }
   std::printf("stage profile (%lld neighbour rebuilds):\n%s", p.neighbour_rebuilds, p.table().c_str());
   return 0;
 }

@@ -120,9 +120,14 @@ int main(int argc, char** argv) {
       std::cerr << "polydem-solve: " << s.steps << " steps in " << s.wall_seconds << " s ("
                 << s.body_steps / s.wall_seconds << " particle-steps/s), " << s.frames << " frames\n"
                 << "  mass in hopper " << polydem::ng_to_kg(m.in_hopper_ng) << " kg, discharged "
-                << polydem::ng_to_kg(m.discharged_ng) << " kg (" << m.bodies_discharged << " bodies)\n"
-                << "  stage profile:\n"
-                << solver.profile().table();
+                << polydem::ng_to_kg(m.discharged_ng) << " kg (" << m.bodies_discharged << " bodies)\n";
+      const polydem::PolyhedronWork& pairs = solver.polyhedron_pair_work();
+      const polydem::PolyhedronWork& walls = solver.polyhedron_wall_work();
+      if (pairs.plane_queries + walls.plane_queries > 0)
+        std::cerr << "  polyhedra: " << pairs.plane_queries << " pair plane searches, " << pairs.touching
+                  << " touching, " << walls.plane_queries << " wall-triangle searches, " << walls.touching
+                  << " wall contacts\n";
+      std::cerr << "  stage profile:\n" << solver.profile().table();
       std::cout << "state hash " << polydem::hash_hex(s.state_hash) << "\n";
     }
   } catch (const polydem::InputError& e) {

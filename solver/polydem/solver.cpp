@@ -263,7 +263,7 @@ void Solver::collide() {
     StageTimer t(profile_.polyhedron);
     collide_polyhedron_pairs(w, scene_.templates, table_, scene_.polyhedron_contact, scene_.multi_contact, dt,
                              parallel_, slots + 2 * (sphere_pairs + multi_pairs), polyhedron_guard_,
-                             polyhedron_work_);
+                             polyhedron_pair_work_);
   }
   if (polyhedron_guard_.first() != OverlapGuard::kNone)
     fail_overlap(w.polyhedron_pairs.a[polyhedron_guard_.first()], "another polyhedron");
@@ -285,7 +285,7 @@ void Solver::collide() {
     StageTimer t(profile_.polyhedron_wall);
     collide_polyhedron_wall(w, scene_.walls, wall_prisms_, scene_.templates, broad_phase_.lists(), table_,
                             scene_.polyhedron_contact, scene_.multi_contact, dt, parallel_, wall_force_,
-                            wall_torque_, polyhedron_wall_guard_, polyhedron_work_);
+                            wall_torque_, polyhedron_wall_guard_, polyhedron_wall_work_);
   }
   if (polyhedron_wall_guard_.first() != OverlapGuard::kNone)
     fail_overlap(polyhedron_wall_guard_.first(), "a wall");

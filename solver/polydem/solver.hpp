@@ -40,8 +40,10 @@ class Solver {
   World& world() { return world_; }
   const StageProfile& profile() const { return profile_; }
   StageProfile& profile() { return profile_; }
-  // Common-plane queries, touching contacts and contact points of the polyhedron kernels so far.
-  const PolyhedronWork& polyhedron_work() const { return polyhedron_work_; }
+  // Common-plane queries, touching contacts and contact points so far: polyhedron pairs, and polyhedron
+  // contacts with wall triangles (queries per triangle, contacts per facet group).
+  const PolyhedronWork& polyhedron_pair_work() const { return polyhedron_pair_work_; }
+  const PolyhedronWork& polyhedron_wall_work() const { return polyhedron_wall_work_; }
   int threads() const { return parallel_.threads(); }
   double shortest_contact_time() const { return shortest_contact_; }
   double speed_bound() const { return max_speed_; }
@@ -73,7 +75,7 @@ class Solver {
   double shortest_contact_ = 0.0;
   double max_speed_ = 0.0;
   WallPrisms wall_prisms_;
-  PolyhedronWork polyhedron_work_;
+  PolyhedronWork polyhedron_pair_work_, polyhedron_wall_work_;
   std::vector<BodyContribution> pair_contributions_;
   std::vector<Vec3> wall_force_, wall_torque_;
   OverlapGuard pair_guard_{kMaxOverlapFraction};

@@ -168,6 +168,77 @@ TEST(SceneLoader, ExtraWallMeshesResolveAgainstTheSceneFile) {
   fs::remove_all(dir);
 }
 
+TEST(SceneLoader, PolyhedronShapesLoadWithTheirMassProperties) {
+  // 15 kg of each committed polyhedron (paper-numbers.md 3, reading A: vertices on the 25 mm sphere).
+  const Scene ps1 = test::design1({"particles.shape=ps1"});
+  EXPECT_EQ(ps1.templates[0].kind, ShapeKind::kPolyhedron);
+  EXPECT_EQ(ps1.templates[0].polyhedron->triangle_count(), 112);
+  EXPECT_EQ(ps1.bodies.size(), 2228u);
+  const Scene cube = test::design1({"particles.shape=ps3", "fill.spacing_factor=1.02"});
+  const double edge = 0.025 / std::sqrt(3.0);
+  EXPECT_NEAR(cube.templates[0].mass, 950.0 * edge * edge * edge, 1e-12);
+  EXPECT_NEAR(cube.templates[0].bounding_radius, 0.0125, 1e-12);
+  EXPECT_EQ(cube.bodies.size(), 5251u);
+  EXPECT_EQ(cube.polyhedron_contact.points.method, ContactPointMethod::kInsideVerticesAndEdgeCrossings);
+  EXPECT_EQ(cube.polyhedron_contact.plane.method, CommonPlaneMethod::kFastCommonPlane);
+  // Reading B: the cube's edge becomes d.
+  const Scene b = test::design1({"particles.shape=ps3", "particles.sizing=circumscribed", "fill.mass=2"});
+  EXPECT_NEAR(b.templates[0].mass, 950.0 * 0.025 * 0.025 * 0.025, 1e-12);
+  const Scene one = test::design1({"particles.shape=ps2", "polyhedra.contact_points=1",
+                                   "polyhedra.common_plane=cundall", "polyhedra.separation_growth=2"});
+  EXPECT_EQ(one.polyhedron_contact.points.method, ContactPointMethod::kPenetratingVertices);
+  EXPECT_EQ(one.polyhedron_contact.plane.method, CommonPlaneMethod::kCundall);
+  EXPECT_EQ(one.polyhedron_contact.plane.separation_growth, 2.0);
+  EXPECT_EQ(wall_prism_depth(one), 0.5 * one.templates[0].bounding_radius);
+  EXPECT_EQ(wall_prism_depth(test::design1({})), 0.0);  // no polyhedra, no prisms
+}
+
+TEST(SceneLoader, BadPolyhedronKeysNameTheKey) {
+  const std::string text = design1_text();
+  EXPECT_NE(error_of(text, {"particles.shape=ps3"}).find("fill.mass: 15 kg needs 5251 bodies"),
+            std::string::npos);
+  EXPECT_EQ(error_of(text, {"particles.shape=ps1", "polyhedra.contact_points=3"}),
+            "--set polyhedra.contact_points: expected 1 or 2 (the paper's approaches #1 and #2), got '3'");
+  EXPECT_EQ(error_of(text, {"particles.shape=ps1", "polyhedra.common_plane=gjk"}),
+            "--set polyhedra.common_plane: expected fcp or cundall, got 'gjk'");
+  EXPECT_EQ(error_of(text, {"particles.shape=ps1", "particles.sizing=huge"}),
+            "--set particles.sizing: expected inscribed or circumscribed, got 'huge'");
+  EXPECT_EQ(error_of(text, {"particles.shape=ps1", "polyhedra.wall_prism_depth=-1"}),
+            "--set polyhedra.wall_prism_depth: expected auto or a depth in m > 0, got '-1'");
+  EXPECT_NE(error_of(text, {"particles.shape=ps1", "polyhedra.separation_growth=1"})
+                .find("--set polyhedra.separation_growth: value 1 out of range"),
+            std::string::npos);
+  EXPECT_EQ(error_of(text, {"particles.shape=polyhedron"}),
+            "bad.cfg: particles.shape_file: shape = polyhedron needs a mesh file");
+  EXPECT_NE(error_of(text, {"particles.shape=ps1", "particles.mesh_dir=/no/such"}).find("/no/such/ps1.obj"),
+            std::string::npos);
+  // Polyhedron keys are checked for every shape, so a typo is caught before a polyhedron run needs it.
+  EXPECT_EQ(error_of(text, {"polyhedra.contact_points=two"}),
+            "--set polyhedra.contact_points: expected 1 or 2 (the paper's approaches #1 and #2), got 'two'");
+  EXPECT_EQ(
+      error_of(text, {"particles.shape=ps9"}),
+      "--set particles.shape: unknown shape 'ps9'; expected sphere, cls1, cls2, cls3, ps1, ps2, ps3, cluster "
+      "or polyhedron");
+}
+
+TEST(SceneLoader, BadPolyhedronMeshNamesTheFileAndFace) {
+  // An open mesh: a cube with one triangle missing.
+  const fs::path dir = fs::temp_directory_path() / ("polydem_open_mesh_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path mesh = dir / "open.obj";
+  {
+    std::ofstream out(mesh);
+    out << "v 0 0 0\nv 0.01 0 0\nv 0.01 0.01 0\nv 0 0.01 0\nv 0 0 0.01\nv 0.01 0 0.01\nv 0.01 0.01 0.01\n"
+           "v 0 0.01 0.01\nf 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\n"
+           "f 3 4 8\nf 3 8 7\nf 4 1 5\n";
+  }
+  const std::string e =
+      error_of(design1_text(), {"particles.shape=polyhedron", "particles.shape_file=" + mesh.string()});
+  EXPECT_EQ(e.rfind("--set particles.shape_file: " + mesh.string(), 0), 0u) << e;
+  EXPECT_NE(e.find("open"), std::string::npos) << e;
+  fs::remove_all(dir);
+}
+
 TEST(SceneLoader, EveryKeyIsDocumented) {
   std::ifstream in(std::string(POLYDEM_SOURCE_DIR) + "/hoppers/README.md");
   std::stringstream doc;
