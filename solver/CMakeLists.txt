@@ -21,6 +21,7 @@ add_library(polydem
   polydem/polyhedron_shape.cpp
   polydem/common_plane.cpp
   polydem/contact_points.cpp
+  polydem/patch_force.cpp
   polydem/polyhedron_pair.cpp
   polydem/polyhedron_wall.cpp
   polydem/sphere_polyhedron.cpp

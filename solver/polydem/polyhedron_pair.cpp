@@ -4,6 +4,7 @@
 #include <atomic>
 
 #include "polydem/contact_law.hpp"
+#include "polydem/patch_force.hpp"
 
 namespace polydem {
 
@@ -12,6 +13,8 @@ namespace {
 struct Scratch {
   ContactPointScratch points_scratch;
   std::vector<ContactPoint> points;
+  std::vector<PatchPoint> patch;
+  std::vector<PointSpring> fresh;
 };
 
 Vec3 centroid(const std::vector<ContactPoint>& points, ContactPointSource only, bool filter) {
@@ -65,12 +68,14 @@ void collide_polyhedron_pairs(World& w, const std::vector<ShapeTemplate>& templa
     std::int64_t local_queries = 0, local_touching = 0, local_points = 0;
     for (std::size_t p = begin; p < end; ++p) {
       const std::uint32_t a = pairs.a[p], b = pairs.b[p];
-      PlaneHistory& h = pairs.history[p];
+      PlaneHistory& h = pairs.history[p].plane;
+      std::vector<PointSpring>& springs = pairs.history[p].springs;
       const double reach = w.radius[a] + w.radius[b];
       out[2 * p] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
       out[2 * p + 1] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
       if ((w.position[b] - w.position[a]).squaredNorm() >= reach * reach) {
-        h = PlaneHistory{Vec3::UnitZ(), 0.0, Vec3::Zero(), 0};
+        h = PlaneHistory{Vec3::UnitZ(), 0.0, 0};
+        springs.clear();
         continue;
       }
       const PolyhedronView va = polyhedron_view(w, templates[w.template_index[a]], a);
@@ -81,7 +86,7 @@ void collide_polyhedron_pairs(World& w, const std::vector<ShapeTemplate>& templa
       ++local_queries;
       h.normal = plane.normal, h.gap = plane.gap, h.valid = 1;
       if (plane.gap >= 0.0) {
-        h.spring = Vec3::Zero();
+        springs.clear();
         continue;
       }
       find_contact_points(va, vb, plane, settings.points, scratch.points_scratch, scratch.points);
@@ -92,24 +97,51 @@ void collide_polyhedron_pairs(World& w, const std::vector<ShapeTemplate>& templa
       const double overlap = -plane.gap;
       if (overlap > max_fraction * std::min(w.radius[a], w.radius[b])) guard.report(p);
 
-      const Vec3 c = centroid(points, ContactPointSource::kPlanePoint, false);
-      const Vec3 rel = w.velocity[b] + w.angular_velocity[b].cross(c - w.position[b]) - w.velocity[a] -
-                       w.angular_velocity[a].cross(c - w.position[a]);
-      Vec3 f;
-      contact_force(table.between(w.template_index[a], w.template_index[b]), plane.normal.data(), overlap,
-                    rel.data(), h.spring.data(), dt, f.data());
-      if (mode == MultiContact::kSum) f *= static_cast<double>(points.size());
-      Vec3 ca = c, cb = c;
+      const ContactCoefficients& coeff = table.between(w.template_index[a], w.template_index[b]);
+      const auto velocity_at = [&](const Vec3& x) -> Vec3 {
+        return w.velocity[b] + w.angular_velocity[b].cross(x - w.position[b]) - w.velocity[a] -
+               w.angular_velocity[a].cross(x - w.position[a]);
+      };
+      const double count = static_cast<double>(points.size());
+      scratch.fresh.clear();
       if (own_vertices) {
-        // Each body at its own penetrating vertices; a body with none (only possible within the
-        // tolerances) takes the common centroid.
-        const Vec3 pa = centroid(points, ContactPointSource::kVertexOfA, true);
-        const Vec3 pb = centroid(points, ContactPointSource::kVertexOfB, true);
-        if (pa.allFinite()) ca = pa;
-        if (pb.allFinite()) cb = pb;
+        // Approach #1 as the paper has it: one overlap for every point, and each body at the centroid
+        // of its own penetrating vertices (a body with none, possible only within the tolerances, takes
+        // the common centroid); one spring for the pair.
+        const Vec3 c = centroid(points, ContactPointSource::kPlanePoint, false);
+        const Vec3 rel = velocity_at(c);
+        Vec3 spring = springs.empty() ? Vec3::Zero() : springs.front().spring;
+        Vec3 f;
+        contact_force(coeff, plane.normal.data(), overlap, rel.data(), spring.data(), dt, f.data());
+        springs.assign(1, PointSpring{0, spring});
+        if (mode == MultiContact::kSum) f *= count;
+        Vec3 ca = centroid(points, ContactPointSource::kVertexOfA, true);
+        Vec3 cb = centroid(points, ContactPointSource::kVertexOfB, true);
+        if (!ca.allFinite()) ca = c;
+        if (!cb.allFinite()) cb = c;
+        out[2 * p] = BodyContribution{-f, (ca - w.position[a]).cross(-f)};
+        out[2 * p + 1] = BodyContribution{f, (cb - w.position[b]).cross(f)};
+        continue;
       }
-      out[2 * p] = BodyContribution{-f, (ca - w.position[a]).cross(-f)};
-      out[2 * p + 1] = BodyContribution{f, (cb - w.position[b]).cross(f)};
+      // Approach #2: the weighted mean of the point forces (patch_force.hpp).
+      const double tolerance = settings.points.inside_tolerance * reach;
+      scratch.patch.clear();
+      double total = 0.0;
+      for (const ContactPoint& pt : points) {
+        const double weight = overlap_along_normal(va, vb, pt.position, plane.normal, tolerance);
+        scratch.patch.push_back(PatchPoint{pt.position, weight, point_key(pt)});
+        total += weight;
+      }
+      if (!(total > 0.0)) {
+        for (PatchPoint& pt : scratch.patch) pt.weight = 1.0;
+      }
+      PatchForce pf =
+          patch_force(coeff, scratch.patch.data(), static_cast<int>(scratch.patch.size()), plane.normal,
+                      overlap, w.position[a], w.position[b], velocity_at, springs, scratch.fresh, dt);
+      springs.assign(scratch.fresh.begin(), scratch.fresh.end());
+      if (mode == MultiContact::kSum) pf.force *= count, pf.torque_a *= count, pf.torque_b *= count;
+      out[2 * p] = BodyContribution{-pf.force, pf.torque_a};
+      out[2 * p + 1] = BodyContribution{pf.force, pf.torque_b};
     }
     queries += local_queries, touching += local_touching, point_count += local_points;
   });

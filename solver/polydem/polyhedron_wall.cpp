@@ -8,6 +8,7 @@
 #include "polydem/contact_law.hpp"
 #include "polydem/error.hpp"
 #include "polydem/geometry.hpp"
+#include "polydem/patch_force.hpp"
 
 namespace polydem {
 
@@ -17,13 +18,8 @@ std::uint64_t plane_key(std::uint32_t wall, std::uint32_t triangle) {
   return (static_cast<std::uint64_t>(wall) << 32) | triangle;
 }
 
-// Same layout as the facet keys of sphere_wall.cpp (wall << 40, kind 0 = facet).
-std::uint64_t facet_key(std::uint32_t wall, int facet) {
-  return (static_cast<std::uint64_t>(wall) << 40) | static_cast<std::uint64_t>(facet);
-}
-
-WallPrism make_prism(const Wall& wall, std::size_t t, double depth,
-                     const std::vector<char>& boundary_vertex) {
+WallPrism make_prism(const Wall& wall, std::size_t wall_index, std::size_t t, double depth,
+                     const std::vector<char>& interior_edge, const std::vector<char>& boundary_vertex) {
   const auto& tri = wall.triangles[t];
   const Vec3 n = wall.normals[t];
   std::vector<Vec3> v;
@@ -51,6 +47,7 @@ WallPrism make_prism(const Wall& wall, std::size_t t, double depth,
   prism.corner = v[0];
   prism.triangle = {v[0], v[1], v[2]};
   prism.facet = wall.facet[t];
+  prism.key_salt = (static_cast<std::uint64_t>(wall_index) << 18) | t;
   // Which input vertex each shape vertex is (all six survive: each has three faces).
   std::vector<int> input_of(s.vertex_count(), -1);
   for (int k = 0; k < s.vertex_count(); ++k) {
@@ -71,8 +68,7 @@ WallPrism make_prism(const Wall& wall, std::size_t t, double depth,
     if (m0 >= 3 || m1 >= 3) continue;
     // The triangle's edge k joins its vertices k and k + 1.
     const int k = (m1 == (m0 + 1) % 3) ? m0 : m1;
-    const auto& facets = wall.edge_facets[wall.edges[t][k]];
-    prism.interior_edge[e] = facets[0] >= 0 && facets[0] == facets[1];
+    prism.interior_edge[e] = interior_edge[wall.edges[t][k]];
   }
   return prism;
 }
@@ -81,26 +77,50 @@ struct TriangleContact {
   std::uint32_t wall;
   int facet;
   const WallPrism* prism;
-  Vec3 normal;  // from the body to the wall
+  int vertices;  // into Scratch::vertex_pool: the prism's world vertices
+  Vec3 normal;   // from the body to the wall
   double overlap;
   int first, count;  // into Scratch::points
 };
 
 struct Scratch {
-  std::vector<Vec3> prism_vertices;
+  std::vector<Vec3> vertex_pool;
   ContactPointScratch points_scratch;
   std::vector<ContactPoint> found, points;
   std::vector<TriangleContact> contacts;
-  std::vector<Vec3> group_points;
+  std::vector<PatchPoint> group;
+  std::vector<PointSpring> fresh, old;
   std::vector<int> seen_vertices;
 };
 
-// Adds x unless a point within `tol` is already there.
-void add_unique(std::vector<Vec3>& points, const Vec3& x, double tol) {
-  for (const Vec3& p : points) {
-    if ((p - x).squaredNorm() <= tol * tol) return;
+PolyhedronView prism_view(const WallPrism& prism, const Vec3& offset, const Vec3* vertices) {
+  PolyhedronView v;
+  v.shape = prism.shape.get();
+  v.position = prism.centroid + offset;
+  v.rotation = prism.rotation;
+  v.vertices = std::span<const Vec3>(vertices, prism.rest_vertices.size());
+  return v;
+}
+
+// The plane with normal n between body and prism, midway, as find_common_plane would place it.
+CommonPlane plane_along(const PolyhedronView& body, const PolyhedronView& prism, const Vec3& n) {
+  CommonPlane plane;
+  plane.normal = n;
+  plane.gap = common_plane_gap(body, prism, n);
+  std::size_t extreme = 0;
+  for (std::size_t k = 1; k < body.vertices.size(); ++k) {
+    if (n.dot(body.vertices[k]) > n.dot(body.vertices[extreme])) extreme = k;
   }
-  points.push_back(x);
+  plane.point = body.vertices[extreme] + 0.5 * plane.gap * n;
+  return plane;
+}
+
+// Whether a point within `tol` of x is in the list.
+bool has_near(const std::vector<PatchPoint>& points, const Vec3& x, double tol) {
+  for (const PatchPoint& p : points) {
+    if ((p.position - x).squaredNorm() <= tol * tol) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -109,25 +129,35 @@ WallPrisms build_wall_prisms(const std::vector<Wall>& walls, double depth) {
   WallPrisms prisms(walls.size());
   for (std::size_t w = 0; w < walls.size(); ++w) {
     const Wall& wall = walls[w];
+    // Point-spring keys hold the triangle in 18 bits (patch_force.hpp).
+    if (wall.triangles.size() >= (1u << 18))
+      throw InputError("wall '" + wall.name +
+                       "': more than 262143 triangles are not supported with polyhedra");
+    // An edge inside a facet: two triangles, both of one facet (edge_facets lists distinct facets, so
+    // such an edge and an open edge both read {f, -1}; the triangle count tells them apart).
+    std::vector<int> uses(wall.edge_count, 0);
+    for (const auto& edges : wall.edges)
+      for (int e : edges) ++uses[e];
+    std::vector<char> interior_edge(wall.edge_count, 0);
+    for (int e = 0; e < wall.edge_count; ++e) interior_edge[e] = uses[e] == 2 && wall.edge_facets[e][1] < 0;
     std::vector<char> boundary_vertex(wall.vertices.size(), 0);
     for (std::size_t t = 0; t < wall.triangles.size(); ++t) {
       for (int k = 0; k < 3; ++k) {
-        const auto& facets = wall.edge_facets[wall.edges[t][k]];
-        if (facets[0] >= 0 && facets[0] == facets[1]) continue;
+        if (interior_edge[wall.edges[t][k]]) continue;
         boundary_vertex[wall.triangles[t][k]] = boundary_vertex[wall.triangles[t][(k + 1) % 3]] = 1;
       }
     }
     for (std::size_t t = 0; t < wall.triangles.size(); ++t)
-      prisms[w].push_back(make_prism(wall, t, depth, boundary_vertex));
+      prisms[w].push_back(make_prism(wall, w, t, depth, interior_edge, boundary_vertex));
   }
   return prisms;
 }
 
-void collide_polyhedron_wall(World& w, const std::vector<Wall>& walls, const WallPrisms& prisms,
-                             const std::vector<ShapeTemplate>& templates, const NeighbourLists& lists,
-                             const ContactTable& table, const PolyhedronContact& settings, MultiContact mode,
-                             double dt, const Parallelism& parallel, std::vector<Vec3>& force,
-                             std::vector<Vec3>& torque, OverlapGuard& guard, PolyhedronWork& work) {
+void collide_polyhedron_wall(World& w, const WallPrisms& prisms, const std::vector<ShapeTemplate>& templates,
+                             const NeighbourLists& lists, const ContactTable& table,
+                             const PolyhedronContact& settings, MultiContact mode, double dt,
+                             const Parallelism& parallel, std::vector<Vec3>& force, std::vector<Vec3>& torque,
+                             OverlapGuard& guard, PolyhedronWork& work) {
   if (w.vertex_position.empty()) return;
   const std::size_t n = w.body_count();
   const double max_fraction = guard.max_fraction();
@@ -138,12 +168,11 @@ void collide_polyhedron_wall(World& w, const std::vector<Wall>& walls, const Wal
     std::int64_t local_queries = 0, local_touching = 0, local_points = 0;
     for (std::size_t i = begin; i < end; ++i) {
       if (w.vertex_begin[i] == kNoElements) continue;
-      WallSprings& springs = w.wall_springs[i];
       WallPlanes& planes = w.wall_planes[i];
       force[i] = Vec3::Zero();
       torque[i] = Vec3::Zero();
       const std::uint32_t cand_begin = lists.wall_offset[i], cand_end = lists.wall_offset[i + 1];
-      if (cand_begin == cand_end && springs.count == 0 && planes.count == 0) continue;
+      if (cand_begin == cand_end && w.wall_point_springs[i].empty() && planes.count == 0) continue;
       const ShapeTemplate& shape = templates[w.template_index[i]];
       const PolyhedronView body = polyhedron_view(w, shape, i);
       const double radius = w.radius[i];
@@ -152,6 +181,7 @@ void collide_polyhedron_wall(World& w, const std::vector<Wall>& walls, const Wal
       planes.count = 0;
       scratch.contacts.clear();
       scratch.points.clear();
+      scratch.vertex_pool.clear();
       for (std::uint32_t k = cand_begin; k < cand_end; ++k) {
         const WallTriangleRef ref = lists.wall_refs[k];
         const WallPrism& prism = prisms[ref.wall][ref.triangle];
@@ -166,14 +196,9 @@ void collide_polyhedron_wall(World& w, const std::vector<Wall>& walls, const Wal
                   .squaredNorm() >= radius * radius)
             continue;
         }
-        scratch.prism_vertices.resize(prism.rest_vertices.size());
-        for (std::size_t m = 0; m < prism.rest_vertices.size(); ++m)
-          scratch.prism_vertices[m] = prism.rest_vertices[m] + offset;
-        PolyhedronView wall_view;
-        wall_view.shape = prism.shape.get();
-        wall_view.position = prism.centroid + offset;
-        wall_view.rotation = prism.rotation;
-        wall_view.vertices = scratch.prism_vertices;
+        const int pool = static_cast<int>(scratch.vertex_pool.size());
+        for (const Vec3& v : prism.rest_vertices) scratch.vertex_pool.push_back(v + offset);
+        const PolyhedronView wall_view = prism_view(prism, offset, scratch.vertex_pool.data() + pool);
         // Warm start from the last plane, or, for a new contact, from the triangle's normal: the
         // centroid line of a body and a large wall prism says nothing about the contact.
         const std::uint64_t key = plane_key(ref.wall, ref.triangle);
@@ -191,19 +216,21 @@ void collide_polyhedron_wall(World& w, const std::vector<Wall>& walls, const Wal
           throw SimulationError("body " + std::to_string(w.id[i]) + " is near more than " +
                                 std::to_string(kMaxWallPlanes) + " wall triangles");
         planes.items[planes.count++] = WallPlane{key, plane.normal, plane.gap};
-        if (plane.gap >= 0.0) continue;
+        if (plane.gap >= 0.0) {
+          scratch.vertex_pool.resize(pool);
+          continue;
+        }
         find_contact_points(body, wall_view, plane, settings.points, scratch.points_scratch, scratch.found);
         const int first = static_cast<int>(scratch.points.size());
         scratch.points.insert(scratch.points.end(), scratch.found.begin(), scratch.found.end());
-        scratch.contacts.push_back(TriangleContact{ref.wall, prism.facet, &prism, plane.normal, -plane.gap,
-                                                   first, static_cast<int>(scratch.found.size())});
+        scratch.contacts.push_back(TriangleContact{ref.wall, prism.facet, &prism, pool, plane.normal,
+                                                   -plane.gap, first,
+                                                   static_cast<int>(scratch.found.size())});
       }
 
       // Group the triangle contacts per facet, in the order the facets first appear.
-      WallSpring old[kMaxWallContacts];
-      const int old_count = springs.count;
-      std::copy_n(springs.items.begin(), old_count, old);
-      springs.count = 0;
+      scratch.old.assign(w.wall_point_springs[i].begin(), w.wall_point_springs[i].end());
+      scratch.fresh.clear();
       const ContactCoefficients& coeff = table.with_wall(w.template_index[i]);
       const double tol = settings.points.merge_tolerance * (radius + radius);
       Vec3 f_total = Vec3::Zero(), t_total = Vec3::Zero();
@@ -220,58 +247,73 @@ void collide_polyhedron_wall(World& w, const std::vector<Wall>& walls, const Wal
             deepest = &contacts[o];
         }
         const Vec3 normal = deepest->normal;
-        scratch.group_points.clear();
+        scratch.group.clear();
         scratch.seen_vertices.clear();
         for (std::size_t o = c; o < contacts.size(); ++o) {
           const TriangleContact& tc = contacts[o];
           if (tc.wall != deepest->wall || tc.facet != deepest->facet) continue;
-          if (tc.normal.dot(normal) < 1.0 - 1e-9) continue;  // a ghost of the triangulation
-          for (int m = tc.first; m < tc.first + tc.count; ++m) {
-            const ContactPoint& pt = scratch.points[m];
+          const PolyhedronView wall_view =
+              prism_view(*tc.prism, w.wall_offset[tc.wall], scratch.vertex_pool.data() + tc.vertices);
+          // Every triangle of the facet is met along the deepest contact's normal: a neighbouring
+          // triangle's own best plane may be its prism's side face (a sliver), a ghost of the triangulation.
+          std::span<const ContactPoint> found(scratch.points.data() + tc.first,
+                                              static_cast<std::size_t>(tc.count));
+          if (tc.normal.dot(normal) < 1.0 - 1e-12) {
+            const CommonPlane plane = plane_along(body, wall_view, normal);
+            if (plane.gap >= 0.0) continue;
+            find_contact_points(body, wall_view, plane, settings.points, scratch.points_scratch,
+                                scratch.found);
+            found = std::span<const ContactPoint>(scratch.found.data(), scratch.found.size());
+          }
+          for (const ContactPoint& pt : found) {
             if (own_vertices) {
               if (pt.source != ContactPointSource::kVertexOfA) continue;
               if (std::find(scratch.seen_vertices.begin(), scratch.seen_vertices.end(), pt.feature_a) !=
                   scratch.seen_vertices.end())
                 continue;
               scratch.seen_vertices.push_back(pt.feature_a);
-              scratch.group_points.push_back(pt.position);
+              scratch.group.push_back(PatchPoint{pt.position, 1.0, point_key(pt, tc.prism->key_salt)});
               continue;
             }
             if (pt.source == ContactPointSource::kVertexOfB && tc.prism->interior_vertex[pt.feature_b])
               continue;
             if (pt.source == ContactPointSource::kEdgeCrossing && tc.prism->interior_edge[pt.feature_b])
               continue;
-            add_unique(scratch.group_points, pt.position, tol);
+            // A body vertex over the shared edge of two triangles is found by both: once.
+            if (has_near(scratch.group, pt.position, tol)) continue;
+            scratch.group.push_back(
+                PatchPoint{pt.position, overlap_along_normal(body, wall_view, pt.position, normal, tol),
+                           point_key(pt, tc.prism->key_salt)});
           }
         }
-        if (scratch.group_points.empty()) {
+        if (scratch.group.empty()) {
           for (int m = deepest->first; m < deepest->first + deepest->count; ++m)
-            scratch.group_points.push_back(scratch.points[m].position);
+            scratch.group.push_back(PatchPoint{scratch.points[m].position, 1.0,
+                                               point_key(scratch.points[m], deepest->prism->key_salt)});
         }
-        Vec3 point = Vec3::Zero();
-        for (const Vec3& p : scratch.group_points) point += p;
-        point /= static_cast<double>(scratch.group_points.size());
+        double total = 0.0;
+        for (const PatchPoint& pt : scratch.group) total += pt.weight;
+        if (!(total > 0.0)) {
+          for (PatchPoint& pt : scratch.group) pt.weight = 1.0;
+        }
         ++local_touching;
-        local_points += static_cast<std::int64_t>(scratch.group_points.size());
+        local_points += static_cast<std::int64_t>(scratch.group.size());
         if (deepest->overlap > max_fraction * radius) guard.report(i);
 
-        const std::uint64_t key = facet_key(deepest->wall, deepest->facet);
-        Vec3 spring = Vec3::Zero();
-        for (int s = 0; s < old_count; ++s) {
-          if (old[s].key == key) spring = old[s].spring;
-        }
-        const Vec3 rel =
-            w.wall_velocity[deepest->wall] - w.velocity[i] - w.angular_velocity[i].cross(point - x);
-        Vec3 f;  // on the wall
-        contact_force(coeff, normal.data(), deepest->overlap, rel.data(), spring.data(), dt, f.data());
-        if (mode == MultiContact::kSum) f *= static_cast<double>(scratch.group_points.size());
-        if (springs.count == kMaxWallContacts)
-          throw SimulationError("body " + std::to_string(w.id[i]) + " has more than " +
-                                std::to_string(kMaxWallContacts) + " wall contacts");
-        springs.items[springs.count++] = WallSpring{key, spring};
-        f_total -= f;
-        t_total += (point - x).cross(-f);
+        // The wall is body b of the patch: relative velocity = wall minus body material.
+        const Vec3 wall_velocity = w.wall_velocity[deepest->wall];
+        const auto velocity_at = [&](const Vec3& q) -> Vec3 {
+          return wall_velocity - w.velocity[i] - w.angular_velocity[i].cross(q - x);
+        };
+        PatchForce pf =
+            patch_force(coeff, scratch.group.data(), static_cast<int>(scratch.group.size()), normal,
+                        deepest->overlap, x, x, velocity_at, scratch.old, scratch.fresh, dt);
+        if (mode == MultiContact::kSum) pf.force *= static_cast<double>(scratch.group.size());
+        if (mode == MultiContact::kSum) pf.torque_a *= static_cast<double>(scratch.group.size());
+        f_total -= pf.force;
+        t_total += pf.torque_a;
       }
+      w.wall_point_springs[i].assign(scratch.fresh.begin(), scratch.fresh.end());
       force[i] = f_total;
       torque[i] = t_total;
     }

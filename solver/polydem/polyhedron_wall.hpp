@@ -12,8 +12,8 @@
 //     inside the facet and the facet's interior vertices. What is left are the points #2 would find
 //     against the facet as one body;
 //   - approach #1 keeps the body's own vertices beyond the plane, each once.
-// The group's force is evaluated at the centroid of its points with one tangential spring keyed by
-// facet, as for polyhedron pairs (polyhedron_pair.hpp); different facets add.
+// The group's force is the weighted mean of its point forces (patch_force.hpp), as for polyhedron pairs;
+// different facets add.
 // The prism depth makes a wall as thick as that behind its face (it matters only at free edges, e.g. the
 // orifice rim); the overlap guard stops runs long before a vertex could pass through a prism.
 #pragma once
@@ -41,6 +41,7 @@ struct WallPrism {
   Vec3 corner = Vec3::Zero();    // m, a vertex of the triangle at zero offset
   std::array<Vec3, 3> triangle;  // m, the wall triangle at zero offset
   int facet = 0;
+  std::uint64_t key_salt = 0;         // wall << 18 | triangle, for point-spring keys
   std::vector<char> interior_vertex;  // per shape vertex: inside the facet, not on its boundary
   std::vector<char> interior_edge;    // per shape edge: an edge between two triangles of the facet
 };
@@ -51,7 +52,7 @@ using WallPrisms = std::vector<std::vector<WallPrism>>;
 WallPrisms build_wall_prisms(const std::vector<Wall>& walls, double depth);
 
 // Writes force[i], torque[i] of every polyhedron body (other bodies are left alone).
-void collide_polyhedron_wall(World& world, const std::vector<Wall>& walls, const WallPrisms& prisms,
+void collide_polyhedron_wall(World& world, const WallPrisms& prisms,
                              const std::vector<ShapeTemplate>& templates, const NeighbourLists& lists,
                              const ContactTable& table, const PolyhedronContact& settings, MultiContact mode,
                              double dt, const Parallelism& parallel, std::vector<Vec3>& force,

@@ -79,6 +79,7 @@ Solver::Solver(Scene scene, int threads)
                                      [](const ShapeTemplate& t) { return t.kind == ShapeKind::kPolyhedron; });
   if (polyhedra) {
     w.wall_planes.assign(n, WallPlanes{});
+    w.wall_point_springs.assign(n, {});
     wall_prisms_ = build_wall_prisms(scene_.walls, wall_prism_depth(scene_));
   }
   w.wall_offset.assign(scene_.walls.size(), Vec3::Zero());
@@ -198,7 +199,7 @@ void Solver::remove_sunk_bodies() {
   compact(w.orientation, keep), compact(w.velocity, keep), compact(w.angular_velocity, keep);
   compact(w.angular_momentum, keep), compact(w.force, keep), compact(w.torque, keep);
   compact(w.contact_force, keep), compact(w.discharged, keep), compact(w.wall_springs, keep);
-  compact(w.wall_planes, keep);
+  compact(w.wall_planes, keep), compact(w.wall_point_springs, keep);
   assign_elements();
   pose_elements(w, scene_.templates, parallel_);
   pose_vertices(w, scene_.templates, parallel_);
@@ -283,7 +284,7 @@ void Solver::collide() {
   if (wall_guard_.first() != OverlapGuard::kNone) fail_overlap(wall_guard_.first(), "a wall");
   {
     StageTimer t(profile_.polyhedron_wall);
-    collide_polyhedron_wall(w, scene_.walls, wall_prisms_, scene_.templates, broad_phase_.lists(), table_,
+    collide_polyhedron_wall(w, wall_prisms_, scene_.templates, broad_phase_.lists(), table_,
                             scene_.polyhedron_contact, scene_.multi_contact, dt, parallel_, wall_force_,
                             wall_torque_, polyhedron_wall_guard_, polyhedron_wall_work_);
   }

@@ -40,22 +40,32 @@ struct MultiSpherePairs {
 
 inline constexpr std::uint32_t kNoElements = 0xffffffffu;
 
+// A tangential spring of one polyhedron contact point, keyed by the features that make the point
+// (patch_force.hpp), so it follows the point from step to step.
+struct PointSpring {  // trivially constructible, see WallSpring
+  std::uint64_t key;
+  Vec3 spring;  // m
+};
+
 // The history of a polyhedron pair (Hoehner et al. 2012, 3): the last common plane, which warm-starts
-// the next search, and one tangential spring for the pair's contact (see polyhedron_pair.hpp).
+// the next search, and the tangential springs of its contact points.
 struct PlaneHistory {  // trivially constructible, see WallSpring
   Vec3 normal;         // unit, from body a to body b
   double gap;          // m
-  Vec3 spring;         // m
   std::uint8_t valid;  // 0: no plane yet (the bounding spheres were apart), start cold
+};
+struct PolyhedronHistory {
+  PlaneHistory plane;
+  std::vector<PointSpring> springs;
 };
 struct PolyhedronPairs {
   std::vector<std::uint32_t> a, b;  // array indices, a < b
-  std::vector<PlaneHistory> history;
+  std::vector<PolyhedronHistory> history;
   std::size_t size() const { return a.size(); }
 };
 
 // Per body, the planes of its contacts with wall prisms (polyhedron_wall.hpp), keyed by wall triangle,
-// to warm-start the search. The tangential springs are in WallSprings, keyed by facet.
+// to warm-start the search. The tangential springs are per contact point, in wall_point_springs.
 struct WallPlane {
   std::uint64_t key;  // wall << 32 | triangle
   Vec3 normal;        // unit, from the body to the wall
@@ -121,6 +131,7 @@ struct World {
   MultiSpherePairs sphere_polyhedron_pairs;
   std::vector<WallSprings> wall_springs;  // per body
   std::vector<WallPlanes> wall_planes;    // per body when the scene has polyhedra, else empty
+  std::vector<std::vector<PointSpring>> wall_point_springs;  // likewise
 
   // Wall poses.
   std::vector<Vec3> wall_offset;    // m

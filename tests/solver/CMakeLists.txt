@@ -15,6 +15,8 @@ set(POLYDEM_SOLVER_TESTS
   common_plane_test
   contact_points_test
   cluster_shape_test
+  polyhedron_dynamics_test
+  polyhedron_hopper_test
 )
 foreach(name IN LISTS POLYDEM_SOLVER_TESTS)
   add_executable(${name} ${name}.cpp)
