@@ -5,3 +5,9 @@ target_compile_definitions(bench-sphere-hopper PRIVATE POLYDEM_SOURCE_DIR="${PRO
 
 add_executable(bench-contact-kernel contact_kernel.cpp)
 target_link_libraries(bench-contact-kernel PRIVATE polydem Boost::program_options)
+
+add_executable(bench-plane-query plane_query.cpp)
+target_link_libraries(bench-plane-query PRIVATE polydem Boost::program_options VTK::CommonCore VTK::CommonDataModel
+                      VTK::IOXML)
+target_include_directories(bench-plane-query PRIVATE ${PROJECT_SOURCE_DIR}/tests/solver)
+target_compile_definitions(bench-plane-query PRIVATE POLYDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

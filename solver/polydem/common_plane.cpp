@@ -1,8 +1,10 @@
 #include "polydem/common_plane.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <span>
 
 namespace polydem {
 
@@ -60,115 +62,389 @@ Vec3 centroid_normal(const PolyhedronView& a, const PolyhedronView& b) {
   return len > 0.0 ? Vec3(d / len) : Vec3(Vec3::UnitX());
 }
 
-// Among the vertices within `tie` of the extremes, the pair (p, q) with the shortest link (paper §3.2,
-// step 2: "in case more than one pair ... choose any of them"; we take the first in index order).
-void closest_pair(const PolyhedronView& a, const PolyhedronView& b, const Vec3& n, const Vec3& shift,
-                  Extremes& e, double tie) {
-  const double s = n.dot(shift);
-  double best = kInf;
-  for (int i = 0; i < static_cast<int>(a.vertices.size()); ++i) {
-    if (n.dot(a.vertices[i]) < e.max_a - tie) continue;
-    for (int j = 0; j < static_cast<int>(b.vertices.size()); ++j) {
-      if (n.dot(b.vertices[j]) + s > e.min_b + tie) continue;
-      const double d = (b.vertices[j] + shift - a.vertices[i]).squaredNorm();
-      if (d < best) {
-        best = d;
-        e.p = i;
-        e.q = j;
+// --- Support search by climbing (FCP) ---------------------------------------------------------------
+
+// Steepest ascent of m . x over the vertex graph from vertex i; `value` ends as m . x at the returned
+// vertex. On a convex polyhedron the end is the global maximum. `stop(value)` abandons the climb (the
+// caller has learnt enough: its candidate cannot win).
+template <class Stop>
+int climb(const PolyhedronView& v, const Vec3& m, int i, double& value, Stop stop) {
+  value = m.dot(v.vertices[i]);
+  while (!stop(value)) {
+    int next = -1;
+    for (int j : v.shape->vertex_neighbours(i)) {
+      const double d = m.dot(v.vertices[j]);
+      if (d > value) {
+        value = d;
+        next = j;
       }
     }
+    if (next < 0) break;
+    i = next;
   }
+  return i;
 }
 
-struct Best {
+constexpr auto kNever = [](double) { return false; };
+
+struct Feature {
+  CommonPlaneFeature kind = CommonPlaneFeature::kNone;
+  int a = -1, b = -1;
+};
+
+// A normal with its gap, extreme vertices p (of A) and q (of B) and the candidate it came from. Values
+// are computed as the scan in extremes() computes them (B's as n . y + n . shift), so a climb and a scan
+// agree bit for bit.
+struct State {
   Vec3 normal;
   double gap;
+  int p, q;
+  Feature feature;
 };
+
+// The exact state at unit n, climbing from p and q.
+State state_at(const PolyhedronView& a, const PolyhedronView& b, const Vec3& n, const Vec3& shift, int p,
+               int q, Feature feature) {
+  double max_a = 0.0, neg_b = 0.0;
+  p = climb(a, n, p, max_a, kNever);
+  q = climb(b, -n, q, neg_b, kNever);
+  // -((-n) . y) == n . y exactly, so this is n . y + s as in extremes().
+  return {n, (-neg_b + n.dot(shift)) - max_a, p, q, feature};
+}
+
+// If g(m) > beat for unit m, sets `out` and returns true: climbs A from p, then B from q, each abandoned
+// once the extremes seen so far bound the gap to <= beat (max_a only grows and min_b only shrinks).
+bool beats(const PolyhedronView& a, const PolyhedronView& b, const Vec3& m, const Vec3& shift, int p, int q,
+           double beat, Feature feature, State& out) {
+  const double s = m.dot(shift);
+  const double min_b0 = m.dot(b.vertices[q]) + s;
+  double max_a = 0.0;
+  const int pa = climb(a, m, p, max_a, [&](double x) { return !(min_b0 - x > beat); });
+  if (!(min_b0 - max_a > beat)) return false;
+  double neg_b = 0.0;
+  const Vec3 mb = -m;
+  const int qb = climb(b, mb, q, neg_b, [&](double x) { return !((-x + s) - max_a > beat); });
+  const double g = (-neg_b + s) - max_a;
+  if (!(g > beat)) return false;
+  out = {m, g, pa, qb, feature};
+  return true;
+}
+
+// The vertices within the tie tolerance of an extreme: a flood fill from the extreme vertex (the set
+// {x : d . x >= t} of a convex polyhedron's vertices is connected in its graph, since every vertex has a
+// path of rising d . x to the top). Beyond kMaxTied vertices the list gives up and every vertex is tested
+// instead, which visits the same set.
+constexpr int kMaxTied = 64;
+
+template <class In>
+struct Tied {
+  const PolyhedronView* view;
+  In in;  // in(i): vertex i is within the tie tolerance
+  int count = 0;
+  bool overflow = false;
+  std::array<int, kMaxTied> items;
+
+  Tied(const PolyhedronView& v, In is_in, int start) : view(&v), in(is_in) {
+    items[count++] = start;
+    for (int k = 0; k < count && !overflow; ++k)
+      for (int j : v.shape->vertex_neighbours(items[k]))
+        if (in(j) && !contains(j)) {
+          if (count == kMaxTied) {
+            overflow = true;
+            break;
+          }
+          items[count++] = j;
+        }
+  }
+  void sort() {  // index order (insertion sort: the lists are short)
+    for (int k = 1; k < count; ++k)
+      for (int m = k; m > 0 && items[m - 1] > items[m]; --m) std::swap(items[m - 1], items[m]);
+  }
+  bool contains(int i) const {
+    if (overflow) return in(i);
+    for (int k = 0; k < count; ++k)
+      if (items[k] == i) return true;
+    return false;
+  }
+  template <class F>
+  void for_each(F f) const {
+    if (!overflow) {
+      for (int k = 0; k < count; ++k) f(items[k]);
+    } else {
+      for (int i = 0; i < static_cast<int>(view->vertices.size()); ++i)
+        if (in(i)) f(i);
+    }
+  }
+};
+
+// A small set of indices already handled; when full it forgets nothing but admits everything (a repeated
+// candidate costs time, never correctness).
+struct Seen {
+  std::array<int, 32> items;
+  int count = 0;
+  bool insert(int i) {
+    for (int k = 0; k < count; ++k)
+      if (items[k] == i) return false;
+    if (count < static_cast<int>(items.size())) items[count++] = i;
+    return true;
+  }
+};
+
+// An edge with a tied end: its direction (v1 - v0), |d|^2 and its inverse, and the tied end it was reached
+// from.
+struct EdgeDir {
+  Vec3 d;
+  double len2;
+  double inv_len2;
+  int edge;
+  int base;
+};
+constexpr int kEdgeChunk = 32;
+
+// The distinct edges with a tied end (an edge between two tied vertices is taken from its lower-numbered
+// end only) that `keep`, handed to f in chunks of up to kEdgeChunk: one chunk unless the tied set is very
+// large.
+template <class T, class Keep, class F>
+void for_each_edge_chunk(const PolyhedronView& v, const T& tied, Keep keep, F f) {
+  std::array<EdgeDir, kEdgeChunk> buf;
+  int n = 0;
+  const auto& edges = v.shape->edges();
+  tied.for_each([&](int i) {
+    for (int e : v.shape->vertex_edges(i)) {
+      const PolyhedronEdge& ed = edges[e];
+      const int k = ed.vertices[0] == i ? ed.vertices[1] : ed.vertices[0];
+      if (k < i && tied.contains(k)) continue;
+      const Vec3 d = v.vertices[ed.vertices[1]] - v.vertices[ed.vertices[0]];
+      const double len2 = d.squaredNorm();
+      if (!keep(d, len2)) continue;
+      buf[n++] = {d, len2, 1.0 / len2, e, i};
+      if (n == kEdgeChunk) {
+        f(std::span<const EdgeDir>(buf.data(), n));
+        n = 0;
+      }
+    }
+  });
+  if (n > 0) f(std::span<const EdgeDir>(buf.data(), n));
+}
+
+// What every round of one query shares. rho: the radii of the spheres about the centres of mass inside A
+// and inside B, summed (the smallest face offset of each): since max_a(m) >= m . c_A + rho_A and
+// min_b(m) <= m . c_B - rho_B, g(m) <= m . (c_B - c_A) - rho, which rules out most candidates with one
+// dot product (those far from the centre line) before any support search.
+struct Search {
+  const PolyhedronView& a;
+  const PolyhedronView& b;
+  double tie;  // m: ties, improvements, and the margin on the sphere bound
+  double rho;  // m
+};
+
+double inner_radius(const PolyhedronShape& s) {
+  double r = kInf;
+  for (const PolyhedronFace& f : s.faces()) r = std::min(r, f.offset);
+  return r;
+}
 
 // One FCP round: test the candidate planes (a)-(d) built around the closest vertices for the current
 // normal and return the best (which may be the current one). "The closest vertices" (paper §3.2, step 3)
 // are all vertices within `tie` of each body's extreme, not just the shortest-link pair: right after a
 // face candidate is adopted a whole face is extreme, and the next optimum may hang on any of its corners.
-Best fcp_round(const PolyhedronView& a, const PolyhedronView& b, const Vec3& n, const Vec3& shift,
-               double tie) {
-  const Extremes e = extremes(a, b, n, shift);
+State fcp_round(const Search& search, const State& cur, const Vec3& shift) {
+  const PolyhedronView& a = search.a;
+  const PolyhedronView& b = search.b;
+  const double tie = search.tie;
+  const Vec3& n = cur.normal;
   const double s_n = n.dot(shift);
-  Best best{n, e.gap()};
-  auto consider = [&](const Vec3& m) {
-    const double g = extremes(a, b, m, shift).gap();
-    if (g > best.gap) best = {m, g};
+  const double max_a = n.dot(a.vertices[cur.p]);
+  const double min_b = n.dot(b.vertices[cur.q]) + s_n;
+  auto in_a = [&](int i) { return n.dot(a.vertices[i]) >= max_a - tie; };
+  auto in_b = [&](int j) { return n.dot(b.vertices[j]) + s_n <= min_b + tie; };
+  const Tied ta(a, in_a, cur.p);
+  const Tied tb(b, in_b, cur.q);
+  State best = cur;
+  const Vec3 centres = b.position + shift - a.position;
+  const double rho = search.rho - tie;
+  double thr = best.gap + rho;  // a unit m can only win if m . centres > thr
+  auto evaluate = [&](const Vec3& m, int p, int q, Feature f) {
+    if (beats(a, b, m, shift, p, q, best.gap, f, best)) thr = best.gap + rho;
   };
-  // Unit-normalise, skipping directions too short to carry a direction (parallel edges, coincident
-  // vertices, a vertex on an edge's line): their plane is covered by another candidate type.
-  auto consider_dir = [&](const Vec3& m, double reference_length) {
-    const double len = m.norm();
-    if (len > 1e-9 * reference_length) consider(m / len);
+  // Face normals are tested in the body frame, before they are turned into world space.
+  const Vec3 centres_a = a.rotation.transpose() * centres;
+  const Vec3 centres_b = b.rotation.transpose() * centres;
+  // A direction u with |u|^2 = len2, skipped when too short to carry a direction (parallel edges,
+  // coincident vertices, a vertex on an edge's line: their plane is covered by another candidate type),
+  // and first tested against the sphere bound u . centres - rho |u| > best without a square root.
+  auto consider_dir = [&](const Vec3& u, double len2, double min_len2, int p, int q, Feature f) {
+    if (!(len2 > min_len2)) return;
+    const double dot = u.dot(centres);
+    if (thr >= 0.0 ? (dot <= 0.0 || dot * dot <= thr * thr * len2)
+                   : (dot < 0.0 && dot * dot >= thr * thr * len2))
+      return;
+    evaluate(u / std::sqrt(len2), p, q, f);
+  };
+  // Every candidate built on an edge (its links and its cross products) is perpendicular to it, and over
+  // the unit m perpendicular to e the sphere bound is at most |centres without its e component| - rho.
+  const double centres2 = centres.squaredNorm();
+  auto keep = [&](const Vec3& e, double len2) {
+    const double along = centres.dot(e);
+    return thr < 0.0 || centres2 * len2 - along * along > thr * thr * len2;
   };
   const double len_scale = scale_of(a, b);
-  const auto& edges_a = a.shape->edges();
-  const auto& edges_b = b.shape->edges();
-  const int na = static_cast<int>(a.vertices.size()), nb = static_cast<int>(b.vertices.size());
-  auto tied_a = [&](int i) { return n.dot(a.vertices[i]) >= e.max_a - tie; };
-  auto tied_b = [&](int j) { return n.dot(b.vertices[j]) + s_n <= e.min_b + tie; };
-  // (b) faces around the closest vertices: outward normals of A, inward normals of B.
-  for (int i = 0; i < na; ++i)
-    if (tied_a(i))
-      for (int f : a.shape->vertex_faces(i)) consider(a.face_normal(f));
-  for (int j = 0; j < nb; ++j)
-    if (tied_b(j))
-      for (int f : b.shape->vertex_faces(j)) consider(-b.face_normal(f));
-  for (int i = 0; i < na; ++i) {
-    if (!tied_a(i)) continue;
-    const Vec3 p = a.vertices[i];
-    for (int j = 0; j < nb; ++j) {
-      if (!tied_b(j)) continue;
-      const Vec3 q = b.vertices[j] + shift;
-      const Vec3 w = q - p;
-      // (a) perpendicular bisector of pq.
-      consider_dir(w, len_scale);
-      for (int ea : a.shape->vertex_edges(i)) {
-        const Vec3 da = a.vertices[edges_a[ea].vertices[1]] - a.vertices[edges_a[ea].vertices[0]];
-        // (c) parallel to one edge of each body; the sign that points from A to B along n.
-        for (int eb : b.shape->vertex_edges(j)) {
-          const Vec3 db = b.vertices[edges_b[eb].vertices[1]] - b.vertices[edges_b[eb].vertices[0]];
-          Vec3 c = da.cross(db);
-          if (c.dot(n) < 0.0) c = -c;
-          consider_dir(c, da.norm() * db.norm());
-        }
-        // (d) edge of A with vertex q: the shortest link from the edge's line to q.
-        consider_dir(w - (w.dot(da) / da.squaredNorm()) * da, len_scale);
-      }
-      for (int eb : b.shape->vertex_edges(j)) {
-        const Vec3 db = b.vertices[edges_b[eb].vertices[1]] - b.vertices[edges_b[eb].vertices[0]];
-        consider_dir(w - (w.dot(db) / db.squaredNorm()) * db, len_scale);
-      }
-    }
+  const double min_link2 = 1e-18 * len_scale * len_scale;
+  using F = CommonPlaneFeature;
+  // (b) faces around the closest vertices: outward normals of A, inward normals of B. A face shared by
+  // several tied vertices (or the current normal's own face) is tested once.
+  {
+    Seen seen;
+    if (cur.feature.kind == F::kFaceOfA) seen.insert(cur.feature.a);
+    ta.for_each([&](int i) {
+      for (int f : a.shape->vertex_faces(i))
+        if (seen.insert(f) && a.shape->faces()[f].normal.dot(centres_a) > thr)
+          evaluate(a.face_normal(f), i, cur.q, {F::kFaceOfA, f, -1});
+    });
   }
+  {
+    Seen seen;
+    if (cur.feature.kind == F::kFaceOfB) seen.insert(cur.feature.b);
+    tb.for_each([&](int j) {
+      for (int f : b.shape->vertex_faces(j))
+        if (seen.insert(f) && -b.shape->faces()[f].normal.dot(centres_b) > thr)
+          evaluate(-b.face_normal(f), cur.p, j, {F::kFaceOfB, -1, f});
+    });
+  }
+  // (a) perpendicular bisector of pq.
+  ta.for_each([&](int i) {
+    tb.for_each([&](int j) {
+      const Vec3 w = b.vertices[j] + shift - a.vertices[i];
+      consider_dir(w, w.squaredNorm(), min_link2, i, j, {F::kVertexVertex, i, j});
+    });
+  });
+  // (d) edge of A with vertex q: the shortest link from the edge's line to q.
+  auto links_a = [&](std::span<const EdgeDir> ea) {
+    for (const EdgeDir& e : ea)
+      tb.for_each([&](int j) {
+        const Vec3 w = b.vertices[j] + shift - a.vertices[e.base];
+        const Vec3 u = w - (w.dot(e.d) * e.inv_len2) * e.d;
+        consider_dir(u, u.squaredNorm(), min_link2, e.base, j, {F::kEdgeOfAVertexOfB, e.edge, j});
+      });
+  };
+  // Each edge list is built once in the usual single-chunk case: B's outside, A's inside.
+  bool links_a_done = false;
+  for_each_edge_chunk(b, tb, keep, [&](std::span<const EdgeDir> eb) {
+    // (d) edge of B with vertex p.
+    for (const EdgeDir& e : eb)
+      ta.for_each([&](int i) {
+        const Vec3 w = b.vertices[e.base] + shift - a.vertices[i];
+        const Vec3 u = w - (w.dot(e.d) * e.inv_len2) * e.d;
+        consider_dir(u, u.squaredNorm(), min_link2, i, e.base, {F::kVertexOfAEdgeOfB, i, e.edge});
+      });
+    for_each_edge_chunk(a, ta, keep, [&](std::span<const EdgeDir> ea) {
+      if (!links_a_done) links_a(ea);
+      // (c) parallel to one edge of each body; the sign that points from A to B along n.
+      for (const EdgeDir& e : ea)
+        for (const EdgeDir& f : eb) {
+          Vec3 c = e.d.cross(f.d);
+          if (c.dot(n) < 0.0) c = -c;
+          consider_dir(c, c.squaredNorm(), 1e-18 * e.len2 * f.len2, e.base, f.base,
+                       {F::kEdgeEdge, e.edge, f.edge});
+        }
+    });
+    links_a_done = true;
+  });
+  if (!links_a_done) for_each_edge_chunk(a, ta, keep, links_a);
   return best;
 }
 
-// Iterates FCP rounds from n until no candidate beats the current gap by more than `improve`.
-Best fcp_iterate(const PolyhedronView& a, const PolyhedronView& b, Vec3 n, const Vec3& shift, double tie,
-                 double improve, int max_iterations, int& iterations) {
-  Best current{n, extremes(a, b, n, shift).gap()};
+// Iterates FCP rounds from `cur` until no candidate beats the current gap by more than the tolerance.
+State fcp_iterate(const Search& search, State cur, const Vec3& shift, int max_iterations, int& iterations) {
   for (int it = 0; it < max_iterations; ++it) {
     ++iterations;
-    const Best next = fcp_round(a, b, current.normal, shift, tie);
-    if (!(next.gap > current.gap + improve)) break;
-    current = next;
+    const State next = fcp_round(search, cur, shift);
+    if (!(next.gap > cur.gap + search.tie)) break;
+    cur = next;
   }
-  return current;
+  return cur;
 }
 
+// The warm start's candidate rebuilt from the current bodies (true configuration), as a unit normal; false
+// when it names no valid candidate.
+bool rebuild(const PolyhedronView& a, const PolyhedronView& b, const CommonPlaneWarmStart& w, Vec3& m) {
+  const int na = static_cast<int>(a.vertices.size()), nb = static_cast<int>(b.vertices.size());
+  const int ea = a.shape->edge_count(), eb = b.shape->edge_count();
+  auto ok = [](int i, int n) { return i >= 0 && i < n; };
+  auto dir = [](const PolyhedronView& v, int e) {
+    const PolyhedronEdge& ed = v.shape->edges()[e];
+    return Vec3(v.vertices[ed.vertices[1]] - v.vertices[ed.vertices[0]]);
+  };
+  auto link = [](const Vec3& w, const Vec3& d) { return Vec3(w - (w.dot(d) / d.squaredNorm()) * d); };
+  Vec3 u = Vec3::Zero();
+  switch (w.feature) {
+    case CommonPlaneFeature::kNone:
+      return false;
+    case CommonPlaneFeature::kFaceOfA:
+      if (!ok(w.index_a, a.shape->face_count())) return false;
+      m = a.face_normal(w.index_a);
+      return true;
+    case CommonPlaneFeature::kFaceOfB:
+      if (!ok(w.index_b, b.shape->face_count())) return false;
+      m = -b.face_normal(w.index_b);
+      return true;
+    case CommonPlaneFeature::kVertexVertex:
+      if (!ok(w.index_a, na) || !ok(w.index_b, nb)) return false;
+      u = b.vertices[w.index_b] - a.vertices[w.index_a];
+      break;
+    case CommonPlaneFeature::kEdgeEdge:
+      if (!ok(w.index_a, ea) || !ok(w.index_b, eb)) return false;
+      u = dir(a, w.index_a).cross(dir(b, w.index_b));
+      if (u.dot(w.normal) < 0.0) u = -u;
+      break;
+    case CommonPlaneFeature::kEdgeOfAVertexOfB:
+      if (!ok(w.index_a, ea) || !ok(w.index_b, nb)) return false;
+      u = link(b.vertices[w.index_b] - a.vertices[a.shape->edges()[w.index_a].vertices[0]],
+               dir(a, w.index_a));
+      break;
+    case CommonPlaneFeature::kVertexOfAEdgeOfB:
+      if (!ok(w.index_a, na) || !ok(w.index_b, eb)) return false;
+      u = link(b.vertices[b.shape->edges()[w.index_b].vertices[0]] - a.vertices[w.index_a],
+               dir(b, w.index_b));
+      break;
+  }
+  const double len = u.norm();
+  if (!(len > 1e-9 * scale_of(a, b))) return false;
+  m = u / len;
+  return true;
+}
+
+// The plane at n: gap by a full scan (exact whatever the search did), plane point from the tied pair
+// with the shortest link (paper §3.2, step 2: "in case more than one pair ... choose any of them"; we
+// take the first in index order).
 CommonPlane finish(const PolyhedronView& a, const PolyhedronView& b, const Vec3& n, CommonPlaneMethod method,
                    double tie) {
-  Extremes e = extremes(a, b, n, Vec3::Zero());
-  closest_pair(a, b, n, Vec3::Zero(), e, tie);
+  const Extremes e = extremes(a, b, n, Vec3::Zero());
+  auto in_a = [&](int i) { return n.dot(a.vertices[i]) >= e.max_a - tie; };
+  auto in_b = [&](int j) { return n.dot(b.vertices[j]) <= e.min_b + tie; };
+  Tied ta(a, in_a, e.p);
+  Tied tb(b, in_b, e.q);
+  ta.sort();
+  tb.sort();
+  double best = kInf;
+  int p = e.p, q = e.q;
+  ta.for_each([&](int i) {
+    tb.for_each([&](int j) {
+      const double d = (b.vertices[j] - a.vertices[i]).squaredNorm();
+      if (d < best) {
+        best = d;
+        p = i;
+        q = j;
+      }
+    });
+  });
   CommonPlane cp;
   cp.normal = n;
   cp.gap = e.gap();
   cp.method = method;
-  const Vec3 mid = 0.5 * (a.vertices[e.p] + b.vertices[e.q]);
+  cp.vertex_a = p;
+  cp.vertex_b = q;
+  const Vec3 mid = 0.5 * (a.vertices[p] + b.vertices[q]);
   const double offset = 0.5 * (e.max_a + e.min_b);
   cp.point = mid + (offset - n.dot(mid)) * n;
   return cp;
@@ -218,27 +494,95 @@ CommonPlane cundall(const PolyhedronView& a, const PolyhedronView& b, const Comm
   return cp;
 }
 
+// tran along n0 by the rule in separate_along, given g0 = g(n0).
+Separation separation_for(double g0, double initial_tran, const CommonPlaneSettings& settings, double scale) {
+  // Along n0 a translation t of B raises the gap by exactly t, so "no vertex on the wrong side of the
+  // midway plane with normal n0" after translating is g(n0) + t > margin; the margin keeps the separated
+  // pair from touching, where the closest-pair link has no direction.
+  const double margin = 1e3 * settings.tolerance * scale;
+  Separation sep;
+  if (g0 > margin) return sep;
+  double t = std::max(initial_tran, margin);
+  for (sep.rounds = 1; sep.rounds <= settings.max_separation_rounds; ++sep.rounds) {
+    if (g0 + t > margin) break;
+    t *= settings.separation_growth;
+  }
+  sep.translation = t;
+  return sep;
+}
+
+bool valid_vertex(const PolyhedronView& v, int i) {
+  return i >= 0 && i < static_cast<int>(v.vertices.size());
+}
+
 CommonPlane fast_common_plane(const PolyhedronView& a, const PolyhedronView& b, const CommonPlaneSettings& s,
                               const CommonPlaneWarmStart* warm) {
   const double tol = s.tolerance * scale_of(a, b);
-  const Vec3 n0 = warm ? Vec3(warm->normal.normalized()) : centroid_normal(a, b);
-  const double g0 = extremes(a, b, n0, Vec3::Zero()).gap();
+  const Search search{a, b, tol, inner_radius(*a.shape) + inner_radius(*b.shape)};
+  State start;
+  if (warm) {
+    const Vec3 n0 = warm->normal.normalized();
+    if (valid_vertex(a, warm->vertex_a) && valid_vertex(b, warm->vertex_b)) {
+      start = state_at(a, b, n0, Vec3::Zero(), warm->vertex_a, warm->vertex_b, Feature{});
+    } else {
+      const Extremes e = extremes(a, b, n0, Vec3::Zero());
+      start = {n0, e.gap(), e.p, e.q, Feature{}};
+    }
+    // The previous candidate rebuilt from the moved bodies: for a persisting contact, the new optimum.
+    // Taken also when it only ties with the old normal (a contact at rest), so that the feature stays known.
+    Vec3 m;
+    if (rebuild(a, b, *warm, m))
+      beats(a, b, m, Vec3::Zero(), start.p, start.q, start.gap - tol,
+            {warm->feature, warm->index_a, warm->index_b}, start);
+  } else {
+    const Vec3 n0 = centroid_normal(a, b);
+    const Extremes e = extremes(a, b, n0, Vec3::Zero());
+    start = {n0, e.gap(), e.p, e.q, Feature{}};
+  }
+  const Vec3 n0 = start.normal;
+  const double g0 = start.gap;
   int iterations = 0;
   Separation sep;
-  Vec3 n = n0;
+  State result = start;
   if (g0 <= tol) {
-    sep = separate_along(a, b, n0, warm ? std::abs(warm->gap) : -g0, s);
-    n = fcp_iterate(a, b, n0, sep.translation * n0, tol, tol, s.fcp_max_iterations, iterations).normal;
-    // Back in the true configuration: polish with the same candidates, accepting only true improvements.
-    n = fcp_iterate(a, b, n, Vec3::Zero(), tol, tol, s.fcp_max_iterations, iterations).normal;
-    if (extremes(a, b, n0, Vec3::Zero()).gap() > extremes(a, b, n, Vec3::Zero()).gap()) n = n0;
+    bool settled = false;
+    if (warm) {
+      // The contact's features usually persist: the in-place loop from the previous plane, which has
+      // settled when a round finds nothing better.
+      State cur = start;
+      for (int rounds = 0; rounds < s.fcp_warm_rounds; ++rounds) {
+        ++iterations;
+        const State next = fcp_round(search, cur, Vec3::Zero());
+        if (!(next.gap > cur.gap + tol)) {
+          settled = true;
+          break;
+        }
+        cur = next;
+      }
+      result = cur;
+    }
+    if (!settled) {
+      sep = separation_for(g0, warm ? std::abs(warm->gap) : -g0, s, scale_of(a, b));
+      const Vec3 shift = sep.translation * n0;
+      const State separated = fcp_iterate(search, state_at(a, b, n0, shift, start.p, start.q, start.feature),
+                                          shift, s.fcp_max_iterations, iterations);
+      // Back in the true configuration: polish with the same candidates, accepting only true improvements.
+      State polished = fcp_iterate(
+          search, state_at(a, b, separated.normal, Vec3::Zero(), separated.p, separated.q, separated.feature),
+          Vec3::Zero(), s.fcp_max_iterations, iterations);
+      if (start.gap > polished.gap) polished = start;
+      if (polished.gap > result.gap) result = polished;
+    }
   } else {
-    n = fcp_iterate(a, b, n0, Vec3::Zero(), tol, tol, s.fcp_max_iterations, iterations).normal;
+    result = fcp_iterate(search, start, Vec3::Zero(), s.fcp_max_iterations, iterations);
   }
-  CommonPlane cp = finish(a, b, n, CommonPlaneMethod::kFastCommonPlane, tol);
+  CommonPlane cp = finish(a, b, result.normal, CommonPlaneMethod::kFastCommonPlane, tol);
   cp.iterations = iterations;
   cp.separation_rounds = sep.rounds;
   cp.translation = sep.translation;
+  cp.feature = result.feature.kind;
+  cp.index_a = result.feature.a;
+  cp.index_b = result.feature.b;
   return cp;
 }
 
@@ -250,20 +594,7 @@ double common_plane_gap(const PolyhedronView& a, const PolyhedronView& b, const 
 
 Separation separate_along(const PolyhedronView& a, const PolyhedronView& b, const Vec3& n0,
                           double initial_tran, const CommonPlaneSettings& settings) {
-  // Along n0 a translation t of B raises the gap by exactly t, so "no vertex on the wrong side of the
-  // midway plane with normal n0" after translating is g(n0) + t > margin; the margin keeps the separated
-  // pair from touching, where the closest-pair link has no direction.
-  const double margin = 1e3 * settings.tolerance * scale_of(a, b);
-  const double g0 = extremes(a, b, n0, Vec3::Zero()).gap();
-  Separation sep;
-  if (g0 > margin) return sep;
-  double t = std::max(initial_tran, margin);
-  for (sep.rounds = 1; sep.rounds <= settings.max_separation_rounds; ++sep.rounds) {
-    if (g0 + t > margin) break;
-    t *= settings.separation_growth;
-  }
-  sep.translation = t;
-  return sep;
+  return separation_for(extremes(a, b, n0, Vec3::Zero()).gap(), initial_tran, settings, scale_of(a, b));
 }
 
 CommonPlane find_common_plane(const PolyhedronView& a, const PolyhedronView& b,

@@ -40,6 +40,30 @@
 //   when n = n0 and differs from it by tran (1 - n . n0) otherwise; the exact value is what the contact
 //   points are computed against.
 //
+// Cost of FCP (what makes a round cheap; none of it changes which candidates are tested):
+// - Support search: g(m) for a candidate comes from climbing the vertex graph (vertex_neighbours()) from the
+//   current extreme vertices instead of scanning every vertex. On a convex polyhedron a vertex that no
+//   neighbour beats is the global extreme, so the climb ends where a scan would, after the few vertices
+//   between the old and the new extreme; it is abandoned as soon as the extremes seen so far bound the
+//   candidate's gap below the best one.
+// - Sphere bound: max_a(m) >= m . c_A + rho_A and min_b(m) <= m . c_B - rho_B (rho the radius of the sphere
+//   about the centre of mass inside the body, the smallest face offset), so g(m) <= m . (c_B - c_A) - rho_A
+//   - rho_B. One dot product rules out the candidates far from the centre line (most of them), and all
+//   candidates built on an edge (they are perpendicular to it) at once when the bound fails for every
+//   direction perpendicular to the edge.
+// - The tied ("closest") vertices are a flood fill from the extreme (that set is connected on a convex
+//   polyhedron); an edge or face shared by tied vertices is tested once.
+// - Warm start: warm_start() keeps the previous extreme vertices (climb starts) and the candidate the
+//   normal came from (CommonPlaneFeature), which is rebuilt from the moved bodies; for a persisting contact
+//   it is the new optimum, and one round confirms it. For an overlapping pair the in-place loop runs first;
+//   if it settles within fcp_warm_rounds rounds that is the answer, otherwise the separation path runs as
+//   for a new contact and the better plane is kept. Both end on the same test: no candidate around the
+//   final extreme vertices improves g in the true configuration.
+// The returned gap is always a full scan at the returned normal, so it stays exact even for a template
+// whose merged faces are non-planar within PolyhedronBuildOptions::plane_tolerance, where a climb could
+// misjudge a candidate by that much. The sphere bound assumes, like face_normal(), that a view's position,
+// rotation and vertices agree (vertices = position + rotation * shape vertices).
+//
 // Hot path: the bodies are PolyhedronView's whose world vertices live in caller-owned scratch vectors;
 // nothing here allocates.
 #pragma once
@@ -73,17 +97,39 @@ struct CommonPlaneSettings {
   double cundall_min_angle = 0.01 * kPi / 180.0;     // rad, stop, and start for warm starts
   int cundall_max_iterations = 20000;                // safety cap on trial rounds
   int fcp_max_iterations = 100;                      // safety cap on candidate rounds
-  double separation_growth = 1.5;                    // kappa > 1 (paper §3.2)
+  // Warm-started overlapping pairs: rounds the in-place loop may take before the separation path runs
+  // too (0: always the separation path, as for a new contact).
+  int fcp_warm_rounds = 2;
+  double separation_growth = 1.5;  // kappa > 1 (paper §3.2)
   int max_separation_rounds = 200;
   // Ties and improvements are judged against tolerance * (bounding radius of A + of B), m: vertices
   // this close to the extreme are all "closest", and a candidate must beat the current gap by this much.
   double tolerance = 1e-12;
 };
 
-// The previous step's plane of a persisting contact.
+// Which FCP candidate a plane's normal came from (paper §3.2, types a-d), with its two indices, so that
+// the next step can rebuild the same candidate from the moved bodies instead of searching for it.
+enum class CommonPlaneFeature {
+  kNone,              // the start normal (centroid line or warm start), or Cundall
+  kFaceOfA,           // (b) index_a: face of A
+  kFaceOfB,           // (b) index_b: face of B
+  kVertexVertex,      // (a) index_a, index_b: vertices
+  kEdgeEdge,          // (c) index_a, index_b: edges
+  kEdgeOfAVertexOfB,  // (d) index_a: edge of A, index_b: vertex of B
+  kVertexOfAEdgeOfB,  // (d) index_a: vertex of A, index_b: edge of B
+};
+
+// The previous step's plane of a persisting contact. Only normal and gap are required; the rest (from
+// warm_start()) lets FCP start its support search at the old extreme vertices and rebuild the old
+// candidate, which a persisting contact usually still has as its optimum.
 struct CommonPlaneWarmStart {
   Vec3 normal = Vec3::UnitZ();  // unit, A -> B
   double gap = 0.0;             // m
+  int vertex_a = -1;            // CommonPlane::vertex_a/b (-1: FCP scans once)
+  int vertex_b = -1;
+  CommonPlaneFeature feature = CommonPlaneFeature::kNone;
+  int index_a = -1;
+  int index_b = -1;
 };
 
 struct CommonPlane {
@@ -95,9 +141,20 @@ struct CommonPlane {
   int separation_rounds = 0;    // FCP: how often tran was tried (0 when no separation was needed)
   double translation = 0.0;     // m, FCP: the tran that separated the pair (0 when none was needed)
   CommonPlaneMethod method = CommonPlaneMethod::kFastCommonPlane;
+  int vertex_a = -1;  // p: the extreme vertex of A along normal (of the tied ones, the one used for point)
+  int vertex_b = -1;  // q: the extreme vertex of B
+  CommonPlaneFeature feature = CommonPlaneFeature::kNone;  // FCP: the candidate the normal came from
+  int index_a = -1;
+  int index_b = -1;
   // The plane's offset: n . x = offset for x on the plane.
   double offset() const { return normal.dot(point); }
 };
+
+// What a persisting contact keeps for the next step's search.
+inline CommonPlaneWarmStart warm_start(const CommonPlane& plane) {
+  return {plane.normal,  plane.gap,     plane.vertex_a, plane.vertex_b,
+          plane.feature, plane.index_a, plane.index_b};
+}
 
 // g(n) for two views (m); n need not be unit (the result then scales with |n|).
 double common_plane_gap(const PolyhedronView& a, const PolyhedronView& b, const Vec3& n);

@@ -1,13 +1,5 @@
 // Common plane search against an exact brute force on random convex pairs, the separation step, and
-// degenerate configurations.
-//
-// The brute force is exact: for separated convex bodies the best normal is the direction of the closest
-// pair of features (vertex-vertex, edge-vertex, edge-edge or vertex-face), for overlapping ones a face
-// normal or an edge-edge cross product (separating-axis theorem). So max g over
-//   all face normals of A, minus all face normals of B, +-(e_A x e_B) for all edge pairs,
-//   all vertex-vertex directions and all edge-vertex shortest links (both ways)
-// is the maximum of g. A dense sampling of the sphere (Fibonacci lattice) checks the brute force itself:
-// it can only find lower values.
+// degenerate configurations. The brute force and why it is exact: common_plane_brute_force.hpp.
 #include "polydem/common_plane.hpp"
 
 #include <gtest/gtest.h>
@@ -16,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common_plane_brute_force.hpp"
 #include "polydem/random.hpp"
 
 namespace polydem {
@@ -28,26 +21,6 @@ const std::string kMeshes = std::string(POLYDEM_SOURCE_DIR) + "/meshes/";
 // Tolerance on FCP's gap against the brute force, relative to r_A + r_B: both evaluate g with the same
 // arithmetic at normals built from the same features, so they agree to rounding.
 constexpr double kFcpTolerance = 1e-10;
-
-Vec3 gaussian3(SplitMix64& rng) {
-  auto g = [&] {
-    const double u1 = 1.0 - rng.uniform(), u2 = rng.uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
-  };
-  return Vec3(g(), g(), g());
-}
-
-Vec3 random_unit(SplitMix64& rng) {
-  return gaussian3(rng).normalized();
-}
-
-Mat3 random_rotation(SplitMix64& rng) {
-  const Vec3 a = gaussian3(rng);
-  const Vec3 b = gaussian3(rng);
-  Eigen::Vector4d q(a.x(), a.y(), a.z(), b.x());
-  q.normalize();
-  return Quat(q[0], q[1], q[2], q[3]).toRotationMatrix();
-}
 
 // Convex hull of points in general position by brute force: (i, j, k) is a face when every other point
 // lies strictly on one side. Unused (interior) points are dropped.
@@ -95,55 +68,6 @@ PolyhedronShape random_affine(const PolyhedronShape& s, SplitMix64& rng) {
     for (std::size_t k = 1; k + 1 < loop.size(); ++k) t.push_back({loop[0], loop[k], loop[k + 1]});
   }
   return PolyhedronShape::from_triangles(v, t, "affine " + s.label());
-}
-
-struct BruteForce {
-  Vec3 normal = Vec3::UnitZ();
-  double gap = -1e300;
-  double dense_gap = -1e300;
-};
-
-BruteForce brute_force(const PolyhedronView& a, const PolyhedronView& b) {
-  BruteForce r;
-  auto consider = [&](Vec3 n) {
-    const double len = n.norm();
-    if (!(len > 1e-300)) return;
-    n /= len;
-    const double g = common_plane_gap(a, b, n);
-    if (g > r.gap) {
-      r.gap = g;
-      r.normal = n;
-    }
-  };
-  for (int f = 0; f < a.shape->face_count(); ++f) consider(a.face_normal(f));
-  for (int f = 0; f < b.shape->face_count(); ++f) consider(-b.face_normal(f));
-  auto dir = [](const PolyhedronView& v, const PolyhedronEdge& e) {
-    return Vec3(v.vertices[e.vertices[1]] - v.vertices[e.vertices[0]]);
-  };
-  for (const PolyhedronEdge& ea : a.shape->edges())
-    for (const PolyhedronEdge& eb : b.shape->edges()) {
-      const Vec3 c = dir(a, ea).cross(dir(b, eb));
-      consider(c);
-      consider(-c);
-    }
-  for (const Vec3& x : a.vertices)
-    for (const Vec3& y : b.vertices) consider(y - x);
-  for (const PolyhedronEdge& ea : a.shape->edges()) {
-    const Vec3 d = dir(a, ea), x0 = a.vertices[ea.vertices[0]];
-    for (const Vec3& y : b.vertices) consider((y - x0) - ((y - x0).dot(d) / d.squaredNorm()) * d);
-  }
-  for (const PolyhedronEdge& eb : b.shape->edges()) {
-    const Vec3 d = dir(b, eb), y0 = b.vertices[eb.vertices[0]];
-    for (const Vec3& x : a.vertices) consider((y0 - x) - ((y0 - x).dot(d) / d.squaredNorm()) * d);
-  }
-  const int dense = 4000;
-  for (int i = 0; i < dense; ++i) {
-    const double z = 1.0 - (2.0 * i + 1.0) / dense;
-    const double rho = std::sqrt(1.0 - z * z), phi = i * kPi * (3.0 - std::sqrt(5.0));
-    r.dense_gap =
-        std::max(r.dense_gap, common_plane_gap(a, b, Vec3(rho * std::cos(phi), rho * std::sin(phi), z)));
-  }
-  return r;
 }
 
 enum class Placement { kSeparated, kTouching, kOverlapping };
@@ -316,6 +240,77 @@ TEST_F(CommonPlaneRandom, OverlappingPairsWarmStart) {
   EXPECT_EQ(st.fcp_fail, 0);
 }
 
+// A persisting contact over one step: the previous plane (with the cached extreme vertices and candidate
+// of warm_start()) after both bodies moved and turned by `step` (a step at 1 m/s and 10 rad/s with dt =
+// 1e-5 s is 1e-5 m and 1e-4 rad). The warm result must match the cold one and the brute force within
+// kFcpTolerance, whatever the cache holds: also with the cache of another pair (wrong but valid indices),
+// with normal and gap only, and with fcp_warm_rounds = 0.
+void run_warm_equals_cold(int count, std::uint64_t first_seed, const std::vector<PolyhedronShape>& paper,
+                          double step_length, double step_angle) {
+  int fails = 0;
+  long rounds_cached = 0, rounds_plain = 0;
+  CommonPlaneWarmStart other;
+  for (int k = 0; k < count; ++k) {
+    const std::uint64_t seed = first_seed + k;
+    SplitMix64 rng(seed);
+    const PolyhedronShape a = random_shape(rng, paper), b = random_shape(rng, paper);
+    const double scale = a.bounding_radius() + b.bounding_radius();
+    Mat3 ra = random_rotation(rng), rb = random_rotation(rng);
+    Vec3 pa = 0.01 * gaussian3(rng);
+    std::vector<Vec3> sa, sb;
+    const PolyhedronView va0 = make_polyhedron_view(a, pa, ra, sa);
+    PolyhedronView vb0 = make_polyhedron_view(b, pa, rb, sb);
+    const Vec3 u = random_unit(rng);
+    Vec3 pb = pa + (-rng.uniform(0.0, 0.03) * scale - common_plane_gap(va0, vb0, u)) * u;
+    vb0 = make_polyhedron_view(b, pb, rb, sb);
+    const CommonPlane previous = find_common_plane(va0, vb0, CommonPlaneSettings{});
+    // One step later.
+    ra = Eigen::AngleAxisd(step_angle, random_unit(rng)).toRotationMatrix() * ra;
+    rb = Eigen::AngleAxisd(step_angle, random_unit(rng)).toRotationMatrix() * rb;
+    pa += step_length * random_unit(rng);
+    pb += step_length * random_unit(rng);
+    const PolyhedronView va = make_polyhedron_view(a, pa, ra, sa);
+    const PolyhedronView vb = make_polyhedron_view(b, pb, rb, sb);
+    const BruteForce bf = brute_force(va, vb, 0);
+    const CommonPlane cold = find_common_plane(va, vb, CommonPlaneSettings{});
+    const CommonPlaneWarmStart cached = warm_start(previous);
+    const CommonPlaneWarmStart plain{previous.normal, previous.gap};
+    const CommonPlaneWarmStart foreign{previous.normal, previous.gap,  other.vertex_a, other.vertex_b,
+                                       other.feature,   other.index_a, other.index_b};
+    other = cached;
+    CommonPlaneSettings paper_path;  // warm overlapping pairs through the separation step, as new ones
+    paper_path.fcp_warm_rounds = 0;
+    int variant = 0;
+    for (const CommonPlaneWarmStart* ws : {&cached, &plain, &foreign, &cached}) {
+      const CommonPlane hot =
+          find_common_plane(va, vb, variant == 3 ? paper_path : CommonPlaneSettings{}, ws);
+      EXPECT_NEAR(hot.gap, common_plane_gap(va, vb, hot.normal), 1e-15 * scale) << "seed " << seed;
+      if (std::abs(hot.gap - cold.gap) > kFcpTolerance * scale ||
+          std::abs(hot.gap - bf.gap) > kFcpTolerance * scale) {
+        ++fails;
+        ADD_FAILURE() << "warm (variant " << variant << ") " << hot.gap << " vs cold " << cold.gap
+                      << " vs brute force " << bf.gap << ", seed " << seed;
+      }
+      if (variant == 0) rounds_cached += hot.iterations;
+      if (variant == 1) rounds_plain += hot.iterations;
+      ++variant;
+    }
+  }
+  std::printf(
+      "warm = cold over a step of %.1e m, %.1e rad: %d pairs, mean rounds %.2f cached, %.2f normal+gap\n",
+      step_length, step_angle, count, double(rounds_cached) / count, double(rounds_plain) / count);
+  EXPECT_EQ(fails, 0);
+}
+
+TEST_F(CommonPlaneRandom, WarmStartAfterAStepEqualsCold) {
+  run_warm_equals_cold(400, 5000, *paper_, 1e-5, 1e-4);
+}
+
+TEST_F(CommonPlaneRandom, WarmStartAfterALargeStepEqualsCold) {
+  // Ten times a 25 mm body's overlap budget per step: the features change and the cache is stale.
+  run_warm_equals_cold(300, 6000, *paper_, 5e-4, 5e-2);
+}
+
 // --- Deterministic and degenerate configurations -------------------------------------------------------
 
 class CommonPlaneFixed : public ::testing::Test {
@@ -480,6 +475,48 @@ TEST_F(CommonPlaneFixed, SeparationGrowsUntilReallyApart) {
   // Already separated along n0: nothing to do.
   const PolyhedronView far = view(Vec3(3 * a, 0, 0), Mat3::Identity(), sb_);
   EXPECT_EQ(separate_along(va, far, Vec3::UnitX(), small, s).rounds, 0);
+}
+
+// A prism on a 70-gon: face on face, a whole end face is tied, more than FCP's lists hold (64 tied
+// vertices, 32 edges or faces at a time), so the fallbacks (testing every vertex, edges in chunks) run.
+TEST(CommonPlaneLargeFaces, PrismsFaceOnFaceMatchTheBruteForce) {
+  const int sides = 70;
+  const double radius = 0.01, height = 0.004;
+  std::vector<Vec3> v;
+  for (double z : {-0.5 * height, 0.5 * height})
+    for (int k = 0; k < sides; ++k) {
+      const double t = 2.0 * kPi * k / sides;
+      v.emplace_back(radius * std::cos(t), radius * std::sin(t), z);
+    }
+  Tris t;
+  for (int k = 1; k + 1 < sides; ++k) {
+    t.push_back({0, k + 1, k});                      // bottom, seen from below
+    t.push_back({sides, sides + k, sides + k + 1});  // top
+  }
+  for (int k = 0; k < sides; ++k) {
+    const int k1 = (k + 1) % sides;
+    t.push_back({k, k1, sides + k1});
+    t.push_back({k, sides + k1, sides + k});
+  }
+  const PolyhedronShape prism = PolyhedronShape::from_triangles(v, t, "70-gon prism");
+  ASSERT_EQ(prism.face_count(), sides + 2);
+  const double scale = 2.0 * prism.bounding_radius();
+  std::vector<Vec3> sa, sb;
+  for (double overlap : {1e-4 * height, 0.0, -1e-4 * height}) {
+    for (double twist : {0.0, 0.01}) {
+      const PolyhedronView va = make_polyhedron_view(prism, Vec3::Zero(), Mat3::Identity(), sa);
+      const Mat3 rb = Eigen::AngleAxisd(twist, Vec3::UnitZ()).toRotationMatrix();
+      const PolyhedronView vb =
+          make_polyhedron_view(prism, Vec3(0.2 * radius, 0.0, height - overlap), rb, sb);
+      const BruteForce bf = brute_force(va, vb, 0);
+      const CommonPlane cold = find_common_plane(va, vb, CommonPlaneSettings{});
+      EXPECT_NEAR(cold.gap, bf.gap, kFcpTolerance * scale) << overlap << " " << twist;
+      EXPECT_NEAR(cold.gap, -overlap, 1e-15 * scale);
+      const CommonPlaneWarmStart ws = warm_start(cold);
+      const CommonPlane hot = find_common_plane(va, vb, CommonPlaneSettings{}, &ws);
+      EXPECT_NEAR(hot.gap, bf.gap, kFcpTolerance * scale) << overlap << " " << twist;
+    }
+  }
 }
 
 TEST_F(CommonPlaneFixed, ViewReusesScratch) {
