@@ -163,7 +163,7 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
   pairs.spring.assign(pairs.size(), Vec3::Zero());
   multi.springs.assign(multi.size(), SubSprings{});
   sphere_polyhedron.springs.assign(sphere_polyhedron.size(), SubSprings{});
-  polyhedra.history.assign(polyhedra.size(), PolyhedronHistory{PlaneHistory{Vec3::UnitZ(), 0.0, 0}, {}});
+  polyhedra.history.assign(polyhedra.size(), PolyhedronHistory{});
 
   // Carry the history of persisting pairs over: old and new lists are sorted by (a, b).
   auto carry = [](const auto& old, auto& fresh, auto& old_history, auto& new_history) {

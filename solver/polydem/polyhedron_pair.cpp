@@ -62,10 +62,10 @@ void collide_polyhedron_pairs(World& w, const std::vector<ShapeTemplate>& templa
   if (pairs.size() == 0) return;
   const double max_fraction = guard.max_fraction();
   const bool own_vertices = settings.points.method == ContactPointMethod::kPenetratingVertices;
-  std::atomic<std::int64_t> queries{0}, touching{0}, point_count{0};
+  std::atomic<std::int64_t> candidates{0}, queries{0}, touching{0}, point_count{0};
   parallel.parallel_for(pairs.size(), 16, [&](std::size_t begin, std::size_t end) {
     thread_local Scratch scratch;
-    std::int64_t local_queries = 0, local_touching = 0, local_points = 0;
+    std::int64_t local_candidates = 0, local_queries = 0, local_touching = 0, local_points = 0;
     for (std::size_t p = begin; p < end; ++p) {
       const std::uint32_t a = pairs.a[p], b = pairs.b[p];
       PlaneHistory& h = pairs.history[p].plane;
@@ -74,17 +74,24 @@ void collide_polyhedron_pairs(World& w, const std::vector<ShapeTemplate>& templa
       out[2 * p] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
       out[2 * p + 1] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
       if ((w.position[b] - w.position[a]).squaredNorm() >= reach * reach) {
-        h = PlaneHistory{Vec3::UnitZ(), 0.0, 0};
+        h = PlaneHistory{};
         springs.clear();
         continue;
       }
       const PolyhedronView va = polyhedron_view(w, templates[w.template_index[a]], a);
       const PolyhedronView vb = polyhedron_view(w, templates[w.template_index[b]], b);
-      CommonPlaneWarmStart warm;
-      if (h.valid) warm.normal = h.normal, warm.gap = h.gap;
-      const CommonPlane plane = find_common_plane(va, vb, settings.plane, h.valid ? &warm : nullptr);
+      ++local_candidates;
+      // Apart along the last plane (or the centroid line): apart, no search needed.
+      const Vec3 last = h.valid ? h.warm.normal : Vec3((w.position[b] - w.position[a]).normalized());
+      const double last_gap = common_plane_gap(va, vb, last);
+      if (last_gap > 0.0) {
+        h.warm.normal = last, h.warm.gap = last_gap, h.valid = 1;
+        springs.clear();
+        continue;
+      }
+      const CommonPlane plane = find_common_plane(va, vb, settings.plane, h.valid ? &h.warm : nullptr);
       ++local_queries;
-      h.normal = plane.normal, h.gap = plane.gap, h.valid = 1;
+      h.warm = warm_start(plane), h.valid = 1;
       if (plane.gap >= 0.0) {
         springs.clear();
         continue;
@@ -143,9 +150,11 @@ void collide_polyhedron_pairs(World& w, const std::vector<ShapeTemplate>& templa
       out[2 * p] = BodyContribution{-pf.force, pf.torque_a};
       out[2 * p + 1] = BodyContribution{pf.force, pf.torque_b};
     }
-    queries += local_queries, touching += local_touching, point_count += local_points;
+    candidates += local_candidates, queries += local_queries, touching += local_touching,
+        point_count += local_points;
   });
-  work.plane_queries += queries, work.touching += touching, work.contact_points += point_count;
+  work.candidates += candidates, work.plane_queries += queries, work.touching += touching,
+      work.contact_points += point_count;
 }
 
 }  // namespace polydem

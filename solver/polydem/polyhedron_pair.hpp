@@ -1,6 +1,8 @@
 // Narrow phase for polyhedron-polyhedron pairs (Hoehner et al. 2012, 3).
 //
-// Per candidate pair: bounding spheres first; then the common plane (Cundall or FCP, warm-started from
+// Per candidate pair: bounding spheres first; then the last step's plane: if the bodies are apart along
+// its normal (g(n) > 0, one pass over the vertices), they are apart, since max g >= g(n), and the search
+// is skipped; otherwise the common plane (Cundall or FCP, warm-started from
 // the plane kept in the pair's history), then the contact points (#1 or #2) on it.
 //
 // Force. Every contact point carries the same overlap -g and the same normal (contact_points.hpp), so the
@@ -30,7 +32,8 @@ namespace polydem {
 
 // Work counters of the polyhedron kernels, summed over a run (for the profile and the benchmarks).
 struct PolyhedronWork {
-  std::int64_t plane_queries = 0;   // common-plane searches
+  std::int64_t candidates = 0;      // pairs (body-triangle pairs) tested past the bounding spheres
+  std::int64_t plane_queries = 0;   // common-plane searches (the rest were apart along the last plane)
   std::int64_t touching = 0;        // of which found an overlap
   std::int64_t contact_points = 0;  // points over the touching pairs
 };

@@ -162,10 +162,10 @@ void collide_polyhedron_wall(World& w, const WallPrisms& prisms, const std::vect
   const std::size_t n = w.body_count();
   const double max_fraction = guard.max_fraction();
   const bool own_vertices = settings.points.method == ContactPointMethod::kPenetratingVertices;
-  std::atomic<std::int64_t> queries{0}, touching{0}, point_count{0};
+  std::atomic<std::int64_t> candidates{0}, queries{0}, touching{0}, point_count{0};
   parallel.parallel_for(n, 32, [&](std::size_t begin, std::size_t end) {
     thread_local Scratch scratch;
-    std::int64_t local_queries = 0, local_touching = 0, local_points = 0;
+    std::int64_t local_candidates = 0, local_queries = 0, local_touching = 0, local_points = 0;
     for (std::size_t i = begin; i < end; ++i) {
       if (w.vertex_begin[i] == kNoElements) continue;
       WallPlanes& planes = w.wall_planes[i];
@@ -207,15 +207,24 @@ void collide_polyhedron_wall(World& w, const WallPrisms& prisms, const std::vect
         bool found = false;
         for (int s = 0; s < old_planes.count; ++s) {
           if (old_planes.items[s].key != key) continue;
-          warm.normal = old_planes.items[s].normal, warm.gap = old_planes.items[s].gap, found = true;
+          warm = old_planes.items[s].warm, found = true;
         }
-        if (!found) warm.gap = common_plane_gap(body, wall_view, warm.normal);
-        const CommonPlane plane = find_common_plane(body, wall_view, settings.plane, &warm);
-        ++local_queries;
         if (planes.count == kMaxWallPlanes)
           throw SimulationError("body " + std::to_string(w.id[i]) + " is near more than " +
                                 std::to_string(kMaxWallPlanes) + " wall triangles");
-        planes.items[planes.count++] = WallPlane{key, plane.normal, plane.gap};
+        ++local_candidates;
+        // Apart along the last plane (or the triangle's normal): apart, no search (polyhedron_pair.hpp).
+        const double last_gap = common_plane_gap(body, wall_view, warm.normal);
+        if (last_gap > 0.0) {
+          warm.gap = last_gap;
+          planes.items[planes.count++] = WallPlane{key, warm};
+          scratch.vertex_pool.resize(pool);
+          continue;
+        }
+        if (!found) warm.gap = last_gap;
+        const CommonPlane plane = find_common_plane(body, wall_view, settings.plane, &warm);
+        ++local_queries;
+        planes.items[planes.count++] = WallPlane{key, warm_start(plane)};
         if (plane.gap >= 0.0) {
           scratch.vertex_pool.resize(pool);
           continue;
@@ -317,9 +326,11 @@ void collide_polyhedron_wall(World& w, const WallPrisms& prisms, const std::vect
       force[i] = f_total;
       torque[i] = t_total;
     }
-    queries += local_queries, touching += local_touching, point_count += local_points;
+    candidates += local_candidates, queries += local_queries, touching += local_touching,
+        point_count += local_points;
   });
-  work.plane_queries += queries, work.touching += touching, work.contact_points += point_count;
+  work.candidates += candidates, work.plane_queries += queries, work.touching += touching,
+      work.contact_points += point_count;
 }
 
 }  // namespace polydem

@@ -120,8 +120,9 @@ void write_run_json(const fs::path& dir, const Solver& solver, const RunOptions&
   j << "  \"profile_s\": " << solver.profile().json() << ",\n";
   for (const auto& [name, work] : {std::pair{"polyhedron_pairs", solver.polyhedron_pair_work()},
                                    std::pair{"polyhedron_walls", solver.polyhedron_wall_work()}}) {
-    j << "  \"" << name << "\": {\"plane_queries\": " << work.plane_queries
-      << ", \"touching\": " << work.touching << ", \"contact_points\": " << work.contact_points << "},\n";
+    j << "  \"" << name << "\": {\"candidates\": " << work.candidates
+      << ", \"plane_queries\": " << work.plane_queries << ", \"touching\": " << work.touching
+      << ", \"contact_points\": " << work.contact_points << "},\n";
   }
   j << "  \"scene\": {";
   for (std::size_t k = 0; k < scene.resolved.size(); ++k) {

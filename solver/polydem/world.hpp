@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "polydem/common_plane.hpp"
 #include "polydem/types.hpp"
 
 namespace polydem {
@@ -49,10 +50,9 @@ struct PointSpring {  // trivially constructible, see WallSpring
 
 // The history of a polyhedron pair (Hoehner et al. 2012, 3): the last common plane, which warm-starts
 // the next search, and the tangential springs of its contact points.
-struct PlaneHistory {  // trivially constructible, see WallSpring
-  Vec3 normal;         // unit, from body a to body b
-  double gap;          // m
-  std::uint8_t valid;  // 0: no plane yet (the bounding spheres were apart), start cold
+struct PlaneHistory {
+  CommonPlaneWarmStart warm;  // normal (a -> b), gap and FCP's cached features
+  std::uint8_t valid = 0;     // 0: no plane yet (the bounding spheres were apart), start cold
 };
 struct PolyhedronHistory {
   PlaneHistory plane;
@@ -67,9 +67,8 @@ struct PolyhedronPairs {
 // Per body, the planes of its contacts with wall prisms (polyhedron_wall.hpp), keyed by wall triangle,
 // to warm-start the search. The tangential springs are per contact point, in wall_point_springs.
 struct WallPlane {
-  std::uint64_t key;  // wall << 32 | triangle
-  Vec3 normal;        // unit, from the body to the wall
-  double gap;         // m
+  std::uint64_t key;          // wall << 32 | triangle
+  CommonPlaneWarmStart warm;  // normal from the body to the wall
 };
 inline constexpr int kMaxWallPlanes = 32;
 struct WallPlanes {
