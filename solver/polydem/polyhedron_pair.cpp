@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <limits>
 
 #include "polydem/contact_law.hpp"
 #include "polydem/patch_force.hpp"

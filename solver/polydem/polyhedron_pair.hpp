@@ -2,21 +2,17 @@
 //
 // Per candidate pair: bounding spheres first; then the last step's plane: if the bodies are apart along
 // its normal (g(n) > 0, one pass over the vertices), they are apart, since max g >= g(n), and the search
-// is skipped; otherwise the common plane (Cundall or FCP, warm-started from
-// the plane kept in the pair's history), then the contact points (#1 or #2) on it.
+// is skipped; otherwise the common plane (Cundall or FCP, warm-started from the plane and FCP's cached
+// features kept in the pair's history), then the contact points (#1 or #2) on it.
 //
-// Force. Every contact point carries the same overlap -g and the same normal (contact_points.hpp), so the
-// mean of eqs. 7-8 has the elastic force k_n (-g) n, and a linear dashpot evaluated at the mean of the
-// points' velocities, which is the velocity at their centroid. We therefore evaluate the law once, at the
-// centroid of the points, with one tangential spring per pair (the points of a face-face contact come and
-// go from step to step; a spring per point would lose its history each time). The moment is the force's
-// moment about the centroid lever; it equals the mean of the point moments for the elastic part and
-// differs only in the dashpot's spread across the points, a term of order c_n |w| (patch size)^2.
-// Summation (particles.multi_contact = sum) multiplies the pair force by the number of points.
+// Force, approach #2: the weighted mean of the point forces, each point with the overlap -g, its own
+// velocity and its own tangential spring (patch_force.hpp; why in solver/DESIGN.md, "Polyhedra").
+// Summation (particles.multi_contact = sum) multiplies the pair force and moments by the number of points.
 //
-// Approach #1 applies the force to each body at the centroid of its *own* penetrating vertices ("each
-// polyhedron is checked separately", 3): forces balance, moments do not, and that is what keeps the
-// paper's Fig. 5 cube from tipping. Approach #2 applies it to both at the centroid of all points.
+// Approach #1 as the paper has it: one force from the law at the centroid of all points with one spring,
+// applied to each body at the centroid of its *own* penetrating vertices ("each polyhedron is checked
+// separately", 3): forces balance, moments do not, and that is what keeps the paper's Fig. 5 cube from
+// tipping.
 #pragma once
 
 #include <vector>

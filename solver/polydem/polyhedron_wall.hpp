@@ -5,9 +5,10 @@
 // polyhedron-wall contacts, moving gate included. A flat body face resting across several triangles of
 // one facet (a floor split in two) must feel one contact, not one per triangle, so the triangle contacts
 // are grouped per (body, facet):
-//   - the group's normal and overlap are those of its deepest triangle contact; triangle contacts whose
-//     plane is not parallel to it (a sliver over a neighbouring triangle, where the prism's side face is
-//     the shallower way out) are ghosts of the triangulation and are dropped;
+//   - the group's normal and overlap are those of its deepest triangle contact, and every triangle of the
+//     group is met along that normal: a neighbouring triangle's own best plane may be its prism's side
+//     face (a sliver of the body over it, where the side is the shallower way out), a ghost of the
+//     triangulation;
 //   - approach #2 points that exist only because of the triangulation are dropped: crossings with edges
 //     inside the facet and the facet's interior vertices. What is left are the points #2 would find
 //     against the facet as one body;
