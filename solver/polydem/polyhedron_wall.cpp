@@ -44,7 +44,6 @@ WallPrism make_prism(const Wall& wall, std::size_t wall_index, std::size_t t, do
   prism.rotation = s.input_rotation();
   prism.centroid = s.input_centroid();
   prism.normal = n;
-  prism.corner = v[0];
   prism.triangle = {v[0], v[1], v[2]};
   prism.facet = wall.facet[t];
   prism.key_salt = (static_cast<std::uint64_t>(wall_index) << 18) | t;
@@ -90,6 +89,7 @@ struct Scratch {
   std::vector<TriangleContact> contacts;
   std::vector<PatchPoint> group;
   std::vector<PointSpring> fresh, old;
+  std::vector<WallPlane> old_planes;
   std::vector<int> seen_vertices;
 };
 
@@ -177,7 +177,8 @@ void collide_polyhedron_wall(World& w, const WallPrisms& prisms, const std::vect
       const PolyhedronView body = polyhedron_view(w, shape, i);
       const double radius = w.radius[i];
       const Vec3 x = w.position[i];
-      const WallPlanes old_planes = planes;
+      // Copy out only the planes in use (a full WallPlanes is 2 kB per body and step).
+      scratch.old_planes.assign(planes.items.begin(), planes.items.begin() + planes.count);
       planes.count = 0;
       scratch.contacts.clear();
       scratch.points.clear();
@@ -186,7 +187,7 @@ void collide_polyhedron_wall(World& w, const WallPrisms& prisms, const std::vect
         const WallTriangleRef ref = lists.wall_refs[k];
         const WallPrism& prism = prisms[ref.wall][ref.triangle];
         const Vec3& offset = w.wall_offset[ref.wall];
-        const double height = prism.normal.dot(x - prism.corner - offset);
+        const double height = prism.normal.dot(x - prism.triangle[0] - offset);
         if (height >= radius) continue;  // the body cannot reach the triangle's plane
         // In front of the plane, the prism's nearest point to the centre is on the triangle itself.
         if (height >= 0.0) {
@@ -205,9 +206,9 @@ void collide_polyhedron_wall(World& w, const WallPrisms& prisms, const std::vect
         CommonPlaneWarmStart warm;
         warm.normal = -prism.normal;
         bool found = false;
-        for (int s = 0; s < old_planes.count; ++s) {
-          if (old_planes.items[s].key != key) continue;
-          warm = old_planes.items[s].warm, found = true;
+        for (const WallPlane& old : scratch.old_planes) {
+          if (old.key != key) continue;
+          warm = old.warm, found = true;
         }
         if (planes.count == kMaxWallPlanes)
           throw SimulationError("body " + std::to_string(w.id[i]) + " is near more than " +

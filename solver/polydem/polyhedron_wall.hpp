@@ -39,7 +39,6 @@ struct WallPrism {
   Vec3 centroid = Vec3::Zero();     // m, the shape's body origin at zero offset
   Mat3 rotation = Mat3::Identity();
   Vec3 normal = Vec3::UnitZ();   // the wall triangle's unit normal (towards the bodies)
-  Vec3 corner = Vec3::Zero();    // m, a vertex of the triangle at zero offset
   std::array<Vec3, 3> triangle;  // m, the wall triangle at zero offset
   int facet = 0;
   std::uint64_t key_salt = 0;         // wall << 18 | triangle, for point-spring keys
