@@ -71,6 +71,12 @@ MassCsv read_mass_csv(const std::filesystem::path& file) {
                          std::string(kColumnNames[column]) + " '" + std::string(trim_blanks(fields[column])) +
                              "' is not a finite number");
       }
+      // Times, masses and counts are never negative: a sign means a damaged file (-0 is zero).
+      if (*value < 0.0) {
+        throw InputError(file, line_number,
+                         std::string(kColumnNames[column]) + " '" + std::string(trim_blanks(fields[column])) +
+                             "' is negative");
+      }
       reals[column] = *value;
     }
     std::array<std::int64_t, 2> counts{};
@@ -80,6 +86,11 @@ MassCsv read_mass_csv(const std::filesystem::path& file) {
         throw InputError(file, line_number,
                          std::string(kColumnNames[column]) + " '" + std::string(trim_blanks(fields[column])) +
                              "' is not an integer");
+      }
+      if (*value < 0) {
+        throw InputError(file, line_number,
+                         std::string(kColumnNames[column]) + " '" + std::string(trim_blanks(fields[column])) +
+                             "' is negative");
       }
       counts[column - 3] = *value;
     }

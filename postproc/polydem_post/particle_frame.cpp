@@ -20,6 +20,7 @@
 #include "polydem_post/errors.hpp"
 #include "polydem_post/number_text.hpp"
 #include "polydem_post/vtk_error_capture.hpp"
+#include "polydem_post/vtu_structure_check.hpp"
 
 namespace polydem {
 
@@ -107,6 +108,7 @@ void require_same(const std::filesystem::path& file, std::int64_t id, std::strin
 
 ParticleFrame read_particle_frame(const std::filesystem::path& file) {
   if (!std::filesystem::is_regular_file(file)) throw InputError(file, "missing");
+  check_vtu_structure(file);
 
   vtkNew<vtkXMLUnstructuredGridReader> reader;
   vtkNew<VtkErrorCapture> errors;
@@ -176,6 +178,9 @@ ParticleFrame read_particle_frame(const std::filesystem::path& file) {
     // Through vtkVariant, because a 64-bit id does not survive the double that GetComponent returns.
     const std::int64_t id = ids->GetVariantValue(point).ToTypeInt64();
     const double mass = finite_point_value(file, masses, point, 0);
+    // Only z enters the probe, but a non-finite x or y means the body's state is garbage all the same.
+    finite_point_value(file, centers, point, 0);
+    finite_point_value(file, centers, point, 1);
     const double center_z = finite_point_value(file, centers, point, 2);
     const double bounding_radius = finite_point_value(file, radii, point, 0);
     if (mass < 0.0 || bounding_radius < 0.0) {

@@ -29,9 +29,12 @@ struct ParticleFrame {
   std::vector<double> bounding_radius;  // m
 };
 
-// Throws InputError naming the file when it is missing or unreadable, lacks a field or point array the
-// probe needs, has an array of the wrong type or width, holds a non-finite value, has a format_version
-// this reader does not know, or gives one body different values on different points.
+// Throws InputError naming the file when it is missing or unreadable, fails the structure check of
+// vtu_structure_check.hpp (damage VTK's reader would crash on or over-allocate for), lacks a field or
+// point array the probe needs, has an array of the wrong type or width, holds a non-finite value in the
+// arrays it reads (id, mass, all of center, bounding_radius, the field data), has a format_version this
+// reader does not know, or gives one body different values on different points. Arrays it does not read
+// (velocity, force, ...) are not checked: they cannot change a result here.
 ParticleFrame read_particle_frame(const std::filesystem::path& file);
 
 }  // namespace polydem

@@ -1,9 +1,12 @@
 #include "polydem_post/run_collection.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <vtkNew.h>
 #include <vtkXMLDataElement.h>
@@ -30,6 +33,45 @@ std::string required_attribute(const std::filesystem::path& pvd, vtkXMLDataEleme
     throw InputError(pvd, "DataSet " + std::to_string(index + 1) + " has no '" + name + "' attribute");
   }
   return value;
+}
+
+std::string data_set(int index) {
+  return "DataSet " + std::to_string(index + 1);
+}
+
+// A run directory is self-contained: the solver names its frames relative to it. A path that leaves it
+// (absolute, or climbing out with "..") points at another run's files, which is how frames of two runs
+// end up in one collection; nothing downstream could tell them apart.
+std::filesystem::path frame_path(const std::filesystem::path& pvd, const std::filesystem::path& run_dir,
+                                 int index, const std::string& text) {
+  const std::filesystem::path file = std::filesystem::path(text).lexically_normal();
+  if (text.empty() || file.is_absolute() || file.has_root_name() || file.empty() || *file.begin() == ".." ||
+      file.filename().empty()) {
+    throw InputError(pvd, data_set(index) + " lists '" + text +
+                              "', which is not a file inside the run directory; a run lists only its own "
+                              "frames, by names relative to its run.pvd");
+  }
+  const std::filesystem::path resolved = run_dir / file;
+  if (!std::filesystem::is_regular_file(resolved)) {
+    throw InputError(
+        pvd, data_set(index) + " lists " + text + ", which does not exist (" + resolved.string() + ")");
+  }
+  return resolved;
+}
+
+// The frame number in particles_NNNNNN.vtu, or nullopt for any other name.
+std::optional<std::int64_t> frame_number(const std::filesystem::path& file) {
+  const std::string name = file.filename().string();
+  const std::string_view prefix = contract::kParticlesPrefix;
+  constexpr std::string_view kExtension = ".vtu";
+  if (name.size() <= prefix.size() + kExtension.size() || name.rfind(prefix, 0) != 0 ||
+      name.compare(name.size() - kExtension.size(), kExtension.size(), kExtension) != 0) {
+    return std::nullopt;
+  }
+  const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - kExtension.size());
+  if (!std::all_of(digits.begin(), digits.end(), [](unsigned char c) { return c >= '0' && c <= '9'; }))
+    return std::nullopt;
+  return parse_int64(digits);
 }
 
 }  // namespace
@@ -59,6 +101,7 @@ RunCollection read_run_collection(const std::filesystem::path& run_dir) {
   vtkXMLDataElement* list = root->FindNestedElementWithName("Collection");
   if (list == nullptr) throw InputError(pvd, "has no <Collection> element");
 
+  std::vector<std::int64_t> numbers;  // frame number of each particle frame, in collection order
   for (int i = 0; i < list->GetNumberOfNestedElements(); ++i) {
     vtkXMLDataElement* element = list->GetNestedElement(i);
     if (std::string_view(element->GetName()) != "DataSet") continue;
@@ -67,28 +110,51 @@ RunCollection read_run_collection(const std::filesystem::path& run_dir) {
     const std::string file_text = required_attribute(pvd, element, i, "file");
     const auto time = parse_double(time_text);
     const auto part = parse_int64(part_text);
-    if (!time)
-      throw InputError(pvd,
-                       "DataSet " + std::to_string(i + 1) + ": timestep '" + time_text + "' is not a number");
-    if (!part)
-      throw InputError(pvd,
-                       "DataSet " + std::to_string(i + 1) + ": part '" + part_text + "' is not an integer");
+    if (!time || !std::isfinite(*time))
+      throw InputError(pvd, data_set(i) + ": timestep '" + time_text + "' is not a finite number");
+    if (!part) throw InputError(pvd, data_set(i) + ": part '" + part_text + "' is not an integer");
+    const std::filesystem::path file = frame_path(pvd, run_dir, i, file_text);
     if (*part != kParticlesPart) continue;
-    const std::filesystem::path file(file_text);
-    collection.particle_frames.push_back(FrameEntry{*time, file.is_absolute() ? file : run_dir / file});
+    const std::optional<std::int64_t> number = frame_number(file);
+    if (!number) {
+      throw InputError(pvd, data_set(i) + " lists " + file_text +
+                                " as a particle frame; the solver names them " +
+                                std::string(contract::kParticlesPrefix) + "NNNNNN.vtu");
+    }
+    collection.particle_frames.push_back(FrameEntry{*time, file});
+    numbers.push_back(*number);
   }
 
   auto& frames = collection.particle_frames;
   if (frames.empty()) throw InputError(pvd, "lists no particle frames (DataSet part=\"0\")");
-  std::stable_sort(frames.begin(), frames.end(),
-                   [](const FrameEntry& a, const FrameEntry& b) { return a.time < b.time; });
-  for (std::size_t i = 1; i < frames.size(); ++i) {
-    if (same_time(frames[i - 1].time, frames[i].time)) {
-      throw InputError(pvd, "lists two particle frames at t = " + shortest_text(frames[i].time) + " s (" +
-                                frames[i - 1].file.filename().string() + " and " +
-                                frames[i].file.filename().string() + ")");
+  std::vector<std::size_t> order(frames.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return frames[a].time < frames[b].time; });
+  std::vector<FrameEntry> sorted;
+  sorted.reserve(frames.size());
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const FrameEntry& frame = frames[order[k]];
+    if (k > 0) {
+      const FrameEntry& previous = sorted.back();
+      if (same_time(previous.time, frame.time)) {
+        throw InputError(pvd, "lists two particle frames at t = " + shortest_text(frame.time) + " s (" +
+                                  previous.file.filename().string() + " and " +
+                                  frame.file.filename().string() + ")");
+      }
+      // The solver numbers frames in the order it writes them; numbers that do not rise with time mean
+      // the collection was put together from more than one run, or edited.
+      if (numbers[order[k]] <= numbers[order[k - 1]]) {
+        throw InputError(pvd, "lists " + frame.file.filename().string() +
+                                  " at t = " + shortest_text(frame.time) + " s after " +
+                                  previous.file.filename().string() +
+                                  " at t = " + shortest_text(previous.time) +
+                                  " s; frame numbers must rise with time (frames of two runs mixed?)");
+      }
     }
+    sorted.push_back(frame);
   }
+  frames = std::move(sorted);
   return collection;
 }
 

@@ -19,7 +19,10 @@ struct RunCollection {
 };
 
 // Throws InputError naming run.pvd when it is missing, is not a VTK collection, has a DataSet without
-// timestep/part/file, lists no particle frames or lists two at the same time.
+// timestep/part/file or with a timestep that is not a finite number, lists a file that does not exist or
+// lies outside the run directory (absolute, or reached through ".."), names a particle frame other than
+// particles_NNNNNN.vtu, lists no particle frames, lists two at the same time, or lists frames whose
+// numbers do not rise with their times (frames of two runs mixed).
 RunCollection read_run_collection(const std::filesystem::path& run_dir);
 
 }  // namespace polydem

@@ -65,6 +65,24 @@ TEST(MassCsv, RejectsMalformedRows) {
             where + ":2: mass_in_hopper_kg '' is not a finite number");
 }
 
+// Found by fuzz/mass_csv_fuzzer.cpp: a mass of -92233720368547758081 kg was accepted, and so were negative
+// counts and times; none can come from the solver, and each would make a wrong table downstream.
+TEST(MassCsv, RejectsNegativeValues) {
+  ScratchDir dir;
+  const std::string where = (dir.path() / "mass.csv").string();
+  EXPECT_EQ(error_for(dir, kHeader + "0,-92233720368547758081,0,3,0\n0,1,2,1,2\n"),
+            where + ":2: mass_in_hopper_kg '-92233720368547758081' is negative");
+  EXPECT_EQ(error_for(dir, kHeader + "0,10,0,-9223372036854775808,0\n"),
+            where + ":2: bodies_in_hopper '-9223372036854775808' is negative");
+  EXPECT_EQ(error_for(dir, kHeader + "0,10,0,40,-1\n"), where + ":2: bodies_discharged '-1' is negative");
+  EXPECT_EQ(error_for(dir, kHeader + "0,-1e-300,0,40,0\n"),
+            where + ":2: mass_in_hopper_kg '-1e-300' is negative");
+  EXPECT_EQ(error_for(dir, kHeader + "0,10,-2,40,0\n"), where + ":2: discharged_mass_kg '-2' is negative");
+  EXPECT_EQ(error_for(dir, kHeader + "-0.5,10,0,40,0\n"), where + ":2: time_s '-0.5' is negative");
+  // Negative zero is zero.
+  EXPECT_EQ(error_for(dir, kHeader + "-0,10,-0,40,0\n"), "");
+}
+
 TEST(MassCsv, RejectsWrongHeaderEmptyAndMissingFiles) {
   ScratchDir dir;
   const std::string where = (dir.path() / "mass.csv").string();

@@ -198,5 +198,72 @@ TEST(ParticleFrame, CorruptOrMissingFileNamesTheFile) {
   EXPECT_EQ(read_error(absent), absent.string() + ": missing");
 }
 
+// --- damage VTK's reader does not survive: regressions found by fuzz/particle_frame_fuzzer.cpp ----------
+
+// The text of a frame written by the synthetic writer (appended raw LZ4, as the solver writes).
+std::string frame_text(const ScratchDir& dir, int points_per_body = 1) {
+  const auto file = dir.path() / "source.vtu";
+  write_particle_frame(file, SyntheticFrame{0.5, {body(1, 1.0, 1.0, points_per_body), body(2, 1.0, -1.0)}},
+                       SyntheticRunSettings{});
+  return read_text(file);
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// One flipped byte in a type attribute made VTK's reader dereference a null array (SIGSEGV).
+TEST(ParticleFrame, UnknownArrayTypeIsAnErrorNotACrash) {
+  ScratchDir dir;
+  const auto file = dir.path() / "particles_000000.vtu";
+  const std::string text = frame_text(dir);
+  write_text(file, replaced(text, "type=\"Float64\" Name=\"probe_floor_z\"",
+                            "type=\"Float08\" Name=\"probe_floor_z\""));
+  EXPECT_EQ(read_error(file),
+            file.string() +
+                ": <DataArray Name=\"probe_floor_z\">: type \"Float08\" is not a VTK array type "
+                "this reader accepts");
+  write_text(file, replaced(text, "type=\"Float64\" Name=\"mass\"", "type=\"Fl-at64\" Name=\"mass\""));
+  EXPECT_NE(read_error(file).find("type \"Fl-at64\" is not a VTK array type"), std::string::npos);
+}
+
+// A 7 kB frame whose compressed header claimed 3.2 GB blocks made VTK allocate them before reading.
+TEST(ParticleFrame, CompressedHeaderLargerThanTheFileIsRefused) {
+  ScratchDir dir;
+  const auto file = dir.path() / "particles_000000.vtu";
+  std::string text = frame_text(dir);
+  const std::size_t word = text.find("header_type=\"UInt64\"") != std::string::npos ? 8 : 4;
+  // The id array's header: [blocks, block size, last block size, compressed sizes...] at its offset.
+  const auto id_at = text.find("Name=\"id\"");
+  const auto offset_at = text.find("offset=\"", id_at) + 8;
+  const std::size_t offset = std::stoul(text.substr(offset_at, text.find('"', offset_at) - offset_at));
+  const std::size_t data = text.find('_', text.find("<AppendedData")) + 1;
+  // Little-endian: the largest block size the word holds.
+  const std::size_t block_size_word = data + offset + word;
+  for (std::size_t byte = 0; byte < word; ++byte)
+    text[block_size_word + byte] = byte + 1 < word ? '\xff' : '\x7f';
+  write_text(file, text);
+  EXPECT_EQ(read_error(file).rfind(
+                file.string() + ": <DataArray Name=\"id\">: binary data header gives block sizes", 0),
+            0u)
+      << read_error(file);
+}
+
+TEST(ParticleFrame, DeclaredCountsBeyondTheFileAreRefused) {
+  ScratchDir dir;
+  const auto file = dir.path() / "particles_000000.vtu";
+  const std::string text = frame_text(dir);
+  write_text(file, replaced(text, "NumberOfPoints=\"2\"", "NumberOfPoints=\"99999999999\""));
+  EXPECT_EQ(read_error(file),
+            file.string() + ": <Piece>: NumberOfPoints=\"99999999999\" is not a count this file can hold");
+  write_text(file, replaced(text, "NumberOfPoints=\"2\"", "NumberOfPoints=\"-1\""));
+  EXPECT_NE(read_error(file).find("NumberOfPoints=\"-1\" is not a count"), std::string::npos);
+  write_text(file, replaced(text, "NumberOfComponents=\"3\"", "NumberOfComponents=\"3e9\""));
+  EXPECT_NE(read_error(file).find("NumberOfComponents=\"3e9\" is not a count"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace polydem
