@@ -108,7 +108,7 @@ void require_same(const std::filesystem::path& file, std::int64_t id, std::strin
 
 ParticleFrame read_particle_frame(const std::filesystem::path& file) {
   if (!std::filesystem::is_regular_file(file)) throw InputError(file, "missing");
-  check_vtu_structure(file);
+  const VtuStructureCheck structure(file);
 
   vtkNew<vtkXMLUnstructuredGridReader> reader;
   vtkNew<VtkErrorCapture> errors;
@@ -120,6 +120,7 @@ ParticleFrame read_particle_frame(const std::filesystem::path& file) {
   reader->SetFileName(file.c_str());
   reader->UpdateInformation();
   if (errors->failed()) throw InputError(file, "not a readable VTU file: " + errors->message());
+  structure.check_cell_offsets(reader->GetXMLParser());
   vtkDataArraySelection* selection = reader->GetPointDataArraySelection();
   selection->DisableAllArrays();
   for (const std::string_view name :

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <initializer_list>
 #include <limits>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include <vtkNew.h>
+#include <vtkType.h>
 #include <vtkXMLDataElement.h>
 #include <vtkXMLDataParser.h>
 
@@ -111,12 +113,19 @@ class HeaderReader {
   int pending_bits_ = 0;
 };
 
-class VtuStructureCheck {
+class StructureParser {
  public:
-  explicit VtuStructureCheck(const std::filesystem::path& file)
+  explicit StructureParser(const std::filesystem::path& file)
       : file_(file), file_size_(std::max<std::uintmax_t>(std::filesystem::file_size(file), 1)) {}
 
-  void run() {
+  // What the reader's pass needs to know afterwards.
+  struct Summary {
+    std::int64_t cells = 0;
+    int version_major = 0;
+    std::uint64_t connectivity_capacity = 0;  // elements the connectivity array holds at most
+  };
+
+  Summary run() {
     vtkNew<vtkXMLDataParser> parser;
     vtkNew<VtkErrorCapture> errors;
     parser->AddObserver(vtkCommand::ErrorEvent, errors);
@@ -153,7 +162,11 @@ class VtuStructureCheck {
     }
     stream_.open(file_, std::ios::binary);
     if (!stream_) throw InputError(file_, "cannot be opened");
-    check_element(root, 0, -1);
+    const std::string_view version = attribute(root, "version");
+    summary_.version_major = static_cast<int>(parse_int64(version.substr(0, version.find('.'))).value_or(0));
+    check_element(root, 0);
+    summary_.cells = std::max<std::int64_t>(cells_, 0);
+    return summary_;
   }
 
  private:
@@ -216,8 +229,9 @@ class VtuStructureCheck {
     throw InputError(file_, where(element) + ": the start tag does not end");
   }
 
-  // declared_bytes: the array's size in bytes when the XML states it, or nullopt.
-  void check_binary_header(vtkXMLDataElement* element, std::optional<std::uint64_t> declared_bytes) {
+  // declared_bytes: the array's size in bytes when the XML states it, or nullopt. Returns the size the
+  // header gives, in bytes.
+  std::uint64_t check_binary_header(vtkXMLDataElement* element, std::optional<std::uint64_t> declared_bytes) {
     const auto [start, base64] = data_start(element);
     HeaderReader header(stream_, start, base64, header_word_bytes_, big_endian_);
     auto word = [&](const char* what) {
@@ -266,9 +280,12 @@ class VtuStructureCheck {
         throw InputError(file_, where(element) + ": its data runs past the end of the file (truncated?)");
       }
     }
+    return total;
   }
 
-  void check_data_array(vtkXMLDataElement* element, std::int64_t section_tuples) {
+  // Returns the most elements (values) the array can hold: exactly what a binary header gives, or for
+  // ASCII one per two bytes of file (a digit and a separator).
+  std::uint64_t check_data_array(vtkXMLDataElement* element, std::int64_t section_tuples) {
     require_one_of(element, "format", {"ascii", "binary", "appended"});
     const std::string_view type = attribute(element, "type");
     const auto known = std::find_if(kArrayTypes.begin(), kArrayTypes.end(),
@@ -280,10 +297,12 @@ class VtuStructureCheck {
     const std::int64_t components = std::max<std::int64_t>(count(element, "NumberOfComponents", 1), 1);
     const std::int64_t stated_tuples = count(element, "NumberOfTuples", 0);
     const std::int64_t tuples = stated_tuples >= 0 ? stated_tuples : section_tuples;
+    const bool ascii = attribute(element, "format") == "ascii" || attribute(element, "format").empty();
+    const std::uint64_t limit = ascii ? file_size_ / 2 + 1 : capacity();
     std::optional<std::uint64_t> declared_bytes;
     if (tuples >= 0) {
       const auto elements = static_cast<std::uint64_t>(components);
-      if (tuples > 0 && elements > capacity() / static_cast<std::uint64_t>(tuples)) {
+      if (tuples > 0 && elements > limit / static_cast<std::uint64_t>(tuples)) {
         throw InputError(file_, where(element) + ": " + std::to_string(tuples) + " tuples of " +
                                     std::to_string(components) + " components cannot fit in this file");
       }
@@ -291,12 +310,30 @@ class VtuStructureCheck {
         declared_bytes =
             static_cast<std::uint64_t>(tuples) * elements * static_cast<std::uint64_t>(known->word_bytes);
     }
-    if (attribute(element, "format") == "ascii" || attribute(element, "format").empty()) return;
-    check_binary_header(element, declared_bytes);
+    if (ascii) return limit;
+    const std::uint64_t bytes = check_binary_header(element, declared_bytes);
+    return known->word_bytes > 0 ? bytes / static_cast<std::uint64_t>(known->word_bytes) : bytes;
   }
 
-  // section_tuples: the tuple count the enclosing section implies (points or cells), -1 if none.
-  void check_element(vtkXMLDataElement* element, int depth, std::int64_t section_tuples) {
+  // VTK reads every child of a data section as an array, whatever its element name.
+  void check_section(vtkXMLDataElement* section, std::int64_t tuples) {
+    const bool cells = std::string_view(section->GetName()) == "Cells";
+    for (int i = 0; i < section->GetNumberOfNestedElements(); ++i) {
+      vtkXMLDataElement* array = section->GetNestedElement(i);
+      if (std::string_view(array->GetName()) != "DataArray") {
+        throw InputError(file_, "<" + std::string(section->GetName()) + "> holds a <" + array->GetName() +
+                                    "> element; only <DataArray> elements belong there");
+      }
+      // Cells: offsets and types have one entry per cell; connectivity and faces their own lengths.
+      const std::string_view name = attribute(array, "Name");
+      const std::uint64_t capacity = check_data_array(array, !cells                                   ? tuples
+                                                             : (name == "offsets" || name == "types") ? cells_
+                                                                                                      : -1);
+      if (cells && name == "connectivity") summary_.connectivity_capacity = capacity;
+    }
+  }
+
+  void check_element(vtkXMLDataElement* element, int depth) {
     if (depth > kMaxDepth) throw InputError(file_, "XML nested deeper than a VTU file is");
     const std::string_view name = element->GetName();
     if (name == "Piece") {
@@ -304,19 +341,17 @@ class VtuStructureCheck {
       cells_ = count(element, "NumberOfCells", 0);
       if (points_ < 0 || cells_ < 0)
         throw InputError(file_, "<Piece> needs NumberOfPoints and NumberOfCells");
+    } else if (name == "FieldData") {
+      return check_section(element, -1);
     } else if (name == "PointData" || name == "Points") {
-      section_tuples = points_;
+      return check_section(element, points_);
     } else if (name == "CellData") {
-      section_tuples = cells_;
+      return check_section(element, cells_);
     } else if (name == "Cells") {
-      section_tuples = -1;  // connectivity and faces have their own lengths; offsets and types one per cell
-    } else if (name == "DataArray") {
-      const std::string_view array = attribute(element, "Name");
-      const bool per_cell = section_tuples < 0 && (array == "offsets" || array == "types");
-      check_data_array(element, per_cell ? cells_ : section_tuples);
+      return check_section(element, -1);
     }
     for (int i = 0; i < element->GetNumberOfNestedElements(); ++i)
-      check_element(element->GetNestedElement(i), depth + 1, section_tuples);
+      check_element(element->GetNestedElement(i), depth + 1);
   }
 
   const std::filesystem::path& file_;
@@ -329,12 +364,97 @@ class VtuStructureCheck {
   bool appended_base64_ = false;
   std::int64_t points_ = -1;
   std::int64_t cells_ = -1;
+  Summary summary_;
 };
+
+// One element of an integer array, read through the reader's own parser (which decodes and
+// decompresses), or nullopt.
+std::optional<std::int64_t> integer_at(vtkXMLDataParser* parser, vtkXMLDataElement* array,
+                                       std::uint64_t index) {
+  int type = 0;
+  if (array->GetWordTypeAttribute("type", type) == 0) return std::nullopt;
+  std::array<unsigned char, 8> word{};
+  if (parser->GetWordTypeSize(type) > word.size()) return std::nullopt;
+  const std::string_view format = attribute(array, "format");
+  std::size_t read = 0;
+  if (format == "appended") {
+    vtkTypeInt64 offset = 0;
+    if (array->GetScalarAttribute("offset", offset) == 0) return std::nullopt;
+    read = parser->ReadAppendedData(offset, word.data(), index, 1, type);
+  } else {
+    read = parser->ReadInlineData(array, format == "binary" ? 0 : 1, word.data(), index, 1, type);
+  }
+  if (read != 1) return std::nullopt;
+  const auto as = [&](auto value) {
+    std::memcpy(&value, word.data(), sizeof value);
+    return static_cast<std::int64_t>(value);
+  };
+  switch (type) {
+    case VTK_TYPE_INT8:
+      return as(std::int8_t{});
+    case VTK_TYPE_UINT8:
+      return as(std::uint8_t{});
+    case VTK_TYPE_INT16:
+      return as(std::int16_t{});
+    case VTK_TYPE_UINT16:
+      return as(std::uint16_t{});
+    case VTK_TYPE_INT32:
+      return as(std::int32_t{});
+    case VTK_TYPE_UINT32:
+      return as(std::uint32_t{});
+    case VTK_TYPE_INT64:
+      return as(std::int64_t{});
+    case VTK_TYPE_UINT64: {
+      const std::uint64_t value = static_cast<std::uint64_t>(as(std::uint64_t{}));
+      if (value > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) return std::nullopt;
+      return static_cast<std::int64_t>(value);
+    }
+    default:
+      return std::nullopt;  // offsets of a floating type
+  }
+}
+
+vtkXMLDataElement* nested(vtkXMLDataElement* element, std::initializer_list<const char*> path) {
+  for (const char* name : path) {
+    if (element == nullptr) return nullptr;
+    element = element->FindNestedElementWithName(name);
+  }
+  return element;
+}
 
 }  // namespace
 
-void check_vtu_structure(const std::filesystem::path& file) {
-  VtuStructureCheck(file).run();
+struct VtuStructureCheck::Summary {
+  StructureParser::Summary data;
+};
+
+VtuStructureCheck::VtuStructureCheck(const std::filesystem::path& file)
+    : file_(file), summary_(std::make_unique<Summary>(Summary{StructureParser(file).run()})) {}
+
+VtuStructureCheck::~VtuStructureCheck() = default;
+
+void VtuStructureCheck::check_cell_offsets(vtkXMLDataParser* parser) const {
+  const StructureParser::Summary& s = summary_->data;
+  if (s.cells == 0 || parser == nullptr) return;
+  vtkXMLDataElement* cells = nested(parser->GetRootElement(), {"UnstructuredGrid", "Piece", "Cells"});
+  vtkXMLDataElement* offsets = nullptr;
+  for (int i = 0; cells != nullptr && i < cells->GetNumberOfNestedElements(); ++i) {
+    if (attribute(cells->GetNestedElement(i), "Name") == "offsets") offsets = cells->GetNestedElement(i);
+  }
+  if (offsets == nullptr) throw InputError(file_, "<Cells> has no offsets array");
+  std::ifstream stream(file_, std::ios::binary);
+  parser->SetStream(&stream);
+  // Files of format 2 and later start their offsets with a 0, one more entry than cells.
+  const std::uint64_t last = static_cast<std::uint64_t>(s.cells) - (s.version_major >= 2 ? 0 : 1);
+  const std::optional<std::int64_t> end = integer_at(parser, offsets, last);
+  parser->SetStream(nullptr);
+  if (!end)
+    throw InputError(file_, "<DataArray Name=\"offsets\">: its last entry cannot be read as an integer");
+  if (*end < 0 || static_cast<std::uint64_t>(*end) > s.connectivity_capacity) {
+    throw InputError(file_, "<DataArray Name=\"offsets\">: the cells end at connectivity entry " +
+                                std::to_string(*end) + ", but the connectivity array holds " +
+                                std::to_string(s.connectivity_capacity));
+  }
 }
 
 }  // namespace polydem

@@ -252,6 +252,67 @@ TEST(ParticleFrame, CompressedHeaderLargerThanTheFileIsRefused) {
       << read_error(file);
 }
 
+// VTK reads every child of <FieldData> as an array: a mangled element name ("Dat-1rray") slipped past a
+// check of <DataArray> elements only, and its compressed header asked for 3 GB.
+TEST(ParticleFrame, ElementsOtherThanDataArraysInADataSectionAreRefused) {
+  ScratchDir dir;
+  const auto file = dir.path() / "particles_000000.vtu";
+  write_text(file, replaced(frame_text(dir), "<DataArray type=\"Float64\" Name=\"time\"",
+                            "<Dat-1rray type=\"Float64\" Name=\"time\""));
+  EXPECT_EQ(
+      read_error(file),
+      file.string() + ": <FieldData> holds a <Dat-1rray> element; only <DataArray> elements belong there");
+}
+
+// A frame in VTK's ASCII format with three single-point bodies; `offsets` as written in <Cells>.
+std::string ascii_frame(const std::string& offsets) {
+  std::string fields;
+  for (const char* name :
+       {"time", "format_version", "probe_floor_z", "initial_mass", "discharged_mass", "gate_open_end_time"}) {
+    fields += std::string("<DataArray type=\"Float64\" Name=\"") + name +
+              "\" NumberOfTuples=\"1\" format=\"ascii\">" +
+              (name == std::string("format_version") ? "2" : "0") + "</DataArray>\n";
+  }
+  return "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" "
+         "byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n<FieldData>\n" +
+         fields +
+         "</FieldData>\n<Piece NumberOfPoints=\"3\" NumberOfCells=\"3\">\n<PointData>\n"
+         "<DataArray type=\"Int64\" Name=\"id\" format=\"ascii\">0 1 2</DataArray>\n"
+         "<DataArray type=\"Float64\" Name=\"mass\" format=\"ascii\">1 1 1</DataArray>\n"
+         "<DataArray type=\"Float64\" Name=\"center\" NumberOfComponents=\"3\" format=\"ascii\">0 0 1 0 0 2 "
+         "0 0 "
+         "3</DataArray>\n"
+         "<DataArray type=\"Float64\" Name=\"bounding_radius\" format=\"ascii\">0.1 0.1 0.1</DataArray>\n"
+         "</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">0 0 "
+         "1 0 0 "
+         "2 0 0 3</DataArray>\n</Points>\n<Cells>\n"
+         "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">0 1 2</DataArray>\n"
+         "<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">" +
+         offsets +
+         "</DataArray>\n"
+         "<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">1 1 1</DataArray>\n"
+         "</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+}
+
+// VTK takes the last cell offset as the connectivity array's length and aborts (SIGABRT, release builds
+// too) when allocating 3e10 entries fails; the offset is checked against the array first.
+TEST(ParticleFrame, CellOffsetsBeyondTheConnectivityAreRefused) {
+  ScratchDir dir;
+  const auto file = dir.path() / "particles_000000.vtu";
+  write_text(file, ascii_frame("1 2 3"));
+  ASSERT_EQ(read_error(file), "") << "the undamaged frame reads";
+  write_text(file, ascii_frame("1 2 30064771334"));
+  EXPECT_EQ(read_error(file).rfind(file.string() +
+                                       ": <DataArray Name=\"offsets\">: the cells end at connectivity entry "
+                                       "30064771334, but the connectivity array holds",
+                                   0),
+            0u)
+      << read_error(file);
+  write_text(file, ascii_frame("1 2 -3"));
+  EXPECT_NE(read_error(file).find("the cells end at connectivity entry -3"), std::string::npos)
+      << read_error(file);
+}
+
 TEST(ParticleFrame, DeclaredCountsBeyondTheFileAreRefused) {
   ScratchDir dir;
   const auto file = dir.path() / "particles_000000.vtu";
