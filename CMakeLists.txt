@@ -12,12 +12,34 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(POLYDEM_NATIVE "Tune for the build machine (-march=native); off keeps binaries portable" OFF)
 option(POLYDEM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(POLYDEM_BUILD_BENCH "Build the benchmark programs under bench/" ON)
+option(POLYDEM_FUZZ "Build the libFuzzer harnesses under fuzz/ (clang only; instruments every library)" OFF)
+set(POLYDEM_SANITIZE "" CACHE STRING
+    "Sanitizers for every target, a list such as address;undefined or thread (see CMakePresets.json)")
 
 # Determinism across thread counts relies on a fixed evaluation order, not on the compiler
 # refusing to reassociate; -ffast-math would break both, so it is never used.
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(POLYDEM_NATIVE)
   add_compile_options(-march=native)
+endif()
+
+# Sanitizers apply to every target, so the libraries the tests and harnesses call are instrumented too.
+# Any finding aborts (no recovery): a sanitizer report is a failed test, never a line in a log.
+if(POLYDEM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "POLYDEM_FUZZ needs clang (libFuzzer); configure with -DCMAKE_CXX_COMPILER=clang++-14 "
+                        "or use the fuzz preset")
+  endif()
+  if(NOT POLYDEM_SANITIZE)
+    set(POLYDEM_SANITIZE address undefined)
+  endif()
+  # Coverage feedback for libFuzzer in every library; the harnesses add -fsanitize=fuzzer (the driver).
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(POLYDEM_SANITIZE)
+  list(JOIN POLYDEM_SANITIZE "," polydem_sanitizers)
+  add_compile_options(-fsanitize=${polydem_sanitizers} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${polydem_sanitizers})
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -40,3 +62,5 @@ endif()
 if(POLYDEM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+# The fuzz harnesses: libFuzzer targets with POLYDEM_FUZZ, otherwise CTest replays of their corpus.
+add_subdirectory(fuzz)
