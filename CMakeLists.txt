@@ -54,6 +54,17 @@ add_subdirectory(solver)
 add_subdirectory(postproc)
 add_subdirectory(tools)
 
+# polydem-solve --version: the project version and the commit of the source tree when cmake configured it
+# (a build of an unpacked archive has none).
+find_package(Git QUIET)
+set(POLYDEM_GIT_COMMIT "")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                  OUTPUT_VARIABLE POLYDEM_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
+target_compile_definitions(polydem-solve PRIVATE POLYDEM_VERSION="${PROJECT_VERSION}"
+                           POLYDEM_GIT_COMMIT="${POLYDEM_GIT_COMMIT}")
+
 if(POLYDEM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -1,11 +1,18 @@
 // polydem-solve: the command-line front of the engine. Parses options, loads the scene, runs it and
-// reports; all the work is in the library.
+// reports; all the work is in the library. Every failure ends in one message and an exit code of the
+// project's convention (kUsage below), so scripts and the study workflow can tell bad input from a run
+// that blew up and from a bug.
 #include <unistd.h>
 
+#include <tbb/info.h>
+
+#include <array>
 #include <boost/program_options.hpp>
+#include <charconv>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <string>
 
 #include "polydem/error.hpp"
 #include "polydem/run.hpp"
@@ -19,6 +26,14 @@ namespace {
 
 constexpr int kExitInput = 2;
 constexpr int kExitSimulation = 3;
+constexpr int kExitInternal = 70;  // EX_SOFTWARE of sysexits.h
+
+#ifndef POLYDEM_VERSION
+#define POLYDEM_VERSION "unknown"
+#endif
+#ifndef POLYDEM_GIT_COMMIT
+#define POLYDEM_GIT_COMMIT ""
+#endif
 
 const char* kUsage = R"(Usage: polydem-solve SCENE.cfg [options]
 
@@ -31,17 +46,38 @@ Example:
   polydem-solve hoppers/design1.cfg --out runs/design1 --threads 2
   polydem-solve hoppers/design1.cfg --set particles.friction=0.4 --set time.end_time=2 --out runs/mu04
 
-Exit codes: 0 success, 2 bad input (nothing written), 3 the simulation became unstable (frames so far kept).
+Exit codes:
+  0   success
+  2   bad usage or bad input: unknown option, bad value, missing or corrupt scene or mesh, an output
+      directory holding an earlier run; the message names the option, file, line or key; nothing written
+  3   the simulation became unstable (the message names the body, the time and a smaller time step);
+      the frames written so far are kept
+  70  internal error: a bug in polydem, please report it with the message
 
 Options)";
+
+// The shortest text that reads back to the same double, so an option's value reaches the scene
+// loader exactly (std::to_string prints six decimals: 1e-7 became "0.000000").
+std::string exact_text(double value) {
+  std::array<char, 32> buffer{};
+  const auto [end, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  return ec == std::errc{} ? std::string(buffer.data(), end) : std::string("nan");
+}
+
+std::string version_text() {
+  const std::string commit = POLYDEM_GIT_COMMIT;
+  return std::string("polydem-solve ") + POLYDEM_VERSION +
+         (commit.empty() ? " (git commit unknown)" : " (git " + commit + " when the build was configured)");
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   po::options_description visible(kUsage);
-  visible.add_options()("help,h", "show this help")("out,o", po::value<std::string>(),
-                                                    "output directory (default: runs/<scene name>)")(
-      "threads,t", po::value<int>()->default_value(0), "worker threads; 0 = all cores")(
+  visible.add_options()("help,h", "show this help")("version", "print the version and git commit")(
+      "out,o", po::value<std::string>(), "output directory (default: runs/<scene name>)")(
+      "threads,t", po::value<int>()->default_value(0),
+      "worker threads, 0 = all available cores; more than are available runs as many as there are")(
       "set,s", po::value<std::vector<std::string>>()->composing(),
       "override a scene key, section.key=value (repeatable)")(
       "end-time", po::value<double>(), "override time.end_time, s")("frame-interval", po::value<double>(),
@@ -69,6 +105,10 @@ int main(int argc, char** argv) {
     std::cout << visible << "\n";
     return 0;
   }
+  if (vm.count("version")) {
+    std::cout << version_text() << "\n";
+    return 0;
+  }
   if (vm.count("list-keys") || vm.count("list-keys-markdown")) {
     polydem::print_scene_keys(std::cout, vm.count("list-keys-markdown") > 0);
     return 0;
@@ -81,13 +121,24 @@ int main(int argc, char** argv) {
   const bool quiet = vm.count("quiet") > 0;
   std::vector<std::string> overrides;
   if (vm.count("set")) overrides = vm["set"].as<std::vector<std::string>>();
-  if (vm.count("end-time"))
-    overrides.push_back("time.end_time=" + std::to_string(vm["end-time"].as<double>()));
-  if (vm.count("frame-interval")) {
-    std::ostringstream v;
-    v.precision(17);
-    v << vm["frame-interval"].as<double>();
-    overrides.push_back("output.frame_interval=" + v.str());
+  if (vm.count("end-time")) overrides.push_back("time.end_time=" + exact_text(vm["end-time"].as<double>()));
+  if (vm.count("frame-interval"))
+    overrides.push_back("output.frame_interval=" + exact_text(vm["frame-interval"].as<double>()));
+
+  // TBB never runs more workers than the machine offers, so a larger request is recorded (run.json) as
+  // what actually runs; a negative count has no meaning.
+  int threads = vm["threads"].as<int>();
+  const int available = static_cast<int>(tbb::info::default_concurrency());
+  if (threads < 0) {
+    std::cerr << "polydem-solve: --threads " << threads << ": expected 0 (all " << available
+              << " available cores) or a positive count (see --help)\n";
+    return kExitInput;
+  }
+  if (threads > available) {
+    if (!quiet)
+      std::cerr << "polydem-solve: --threads " << threads << ": only " << available
+                << " cores are available; using " << available << "\n";
+    threads = available;
   }
   std::ostringstream command_line;
   for (int i = 0; i < argc; ++i) command_line << (i ? " " : "") << argv[i];
@@ -105,7 +156,7 @@ int main(int argc, char** argv) {
     if (!quiet) {
       for (const std::string& note : scene.notes) std::cerr << "polydem-solve: " << note << "\n";
     }
-    polydem::Solver solver(std::move(scene), vm["threads"].as<int>());
+    polydem::Solver solver(std::move(scene), threads);
     polydem::prepare_output_directory(options.output_directory, options.overwrite);
     if (!quiet) {
       std::cerr << "polydem-solve: " << scene_path << ": " << bodies
@@ -137,9 +188,13 @@ int main(int argc, char** argv) {
     std::cerr << "polydem-solve: simulation stopped: " << e.what() << "\n"
               << "  frames written so far are kept in " << options.output_directory.string() << "\n";
     return kExitSimulation;
-  } catch (const std::exception& e) {
+  } catch (const std::filesystem::filesystem_error& e) {
+    // The output directory cannot be made or read (permissions, a file in the way): bad --out.
     std::cerr << "polydem-solve: error: " << e.what() << "\n";
-    return 1;
+    return kExitInput;
+  } catch (const std::exception& e) {
+    std::cerr << "polydem-solve: internal error: " << e.what() << "\n";
+    return kExitInternal;
   }
   return 0;
 }
