@@ -315,14 +315,30 @@ class StructureParser {
     return known->word_bytes > 0 ? bytes / static_cast<std::uint64_t>(known->word_bytes) : bytes;
   }
 
-  // VTK reads every child of a data section as an array, whatever its element name.
+  // VTK reads every child of a data section as an array, whatever its element name. In the attribute
+  // sections it keys arrays by name: a nameless array, or two of one name, leaves it reading into an
+  // array it never made (a null pointer; found by fuzzing, two "angular_velocity" in <CellData>).
   void check_section(vtkXMLDataElement* section, std::int64_t tuples) {
-    const bool cells = std::string_view(section->GetName()) == "Cells";
+    const std::string_view section_name = section->GetName();
+    const bool cells = section_name == "Cells";
+    const bool named =
+        section_name == "PointData" || section_name == "CellData" || section_name == "FieldData";
+    std::vector<std::string_view> names;
     for (int i = 0; i < section->GetNumberOfNestedElements(); ++i) {
       vtkXMLDataElement* array = section->GetNestedElement(i);
       if (std::string_view(array->GetName()) != "DataArray") {
         throw InputError(file_, "<" + std::string(section->GetName()) + "> holds a <" + array->GetName() +
                                     "> element; only <DataArray> elements belong there");
+      }
+      if (named) {
+        const char* array_name = array->GetAttribute("Name");
+        if (array_name == nullptr || *array_name == '\0')
+          throw InputError(file_, "<" + std::string(section_name) + "> holds a DataArray without a Name");
+        if (std::find(names.begin(), names.end(), std::string_view(array_name)) != names.end()) {
+          throw InputError(file_,
+                           "<" + std::string(section_name) + "> holds two arrays named '" + array_name + "'");
+        }
+        names.emplace_back(array_name);
       }
       // Cells: offsets and types have one entry per cell; connectivity and faces their own lengths.
       const std::string_view name = attribute(array, "Name");

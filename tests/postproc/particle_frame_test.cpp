@@ -313,6 +313,20 @@ TEST(ParticleFrame, CellOffsetsBeyondTheConnectivityAreRefused) {
       << read_error(file);
 }
 
+// Two cell arrays of one name made VTK's reader read into an array it never created (SIGSEGV in
+// polydem-post, release builds too); arrays are keyed by name, so each section's names must be unique.
+TEST(ParticleFrame, TwoArraysOfOneNameInASectionAreRefused) {
+  ScratchDir dir;
+  const auto file = dir.path() / "particles_000000.vtu";
+  const std::string cell_array =
+      "<DataArray type=\"Float64\" Name=\"angular_velocity\" format=\"ascii\">0 0 0</DataArray>\n";
+  write_text(file, replaced(ascii_frame("1 2 3"), "</PointData>\n",
+                            "</PointData>\n<CellData>\n" + cell_array + cell_array + "</CellData>\n"));
+  EXPECT_EQ(read_error(file), file.string() + ": <CellData> holds two arrays named 'angular_velocity'");
+  write_text(file, replaced(ascii_frame("1 2 3"), "Name=\"bounding_radius\" ", ""));
+  EXPECT_EQ(read_error(file), file.string() + ": <PointData> holds a DataArray without a Name");
+}
+
 TEST(ParticleFrame, DeclaredCountsBeyondTheFileAreRefused) {
   ScratchDir dir;
   const auto file = dir.path() / "particles_000000.vtu";
