@@ -50,8 +50,10 @@ bool obj_hits_known_vtk_defect(std::string_view text) {
     const std::size_t end = std::min(text.find_first_of("\n\r", start), text.size());
     std::string_view line = text.substr(start, end - start);
     while (!line.empty() && (line.front() == ' ' || line.front() == '\t')) line.remove_prefix(1);
-    if (line.rfind("vt", 0) == 0) ++counts[1];
-    if (line.rfind("vn", 0) == 0) ++counts[2];
+    // A statement is its first word: "vtl" is not "vt".
+    const std::string_view keyword = line.substr(0, line.find_first_of(" \t"));
+    if (keyword == "vt") ++counts[1];
+    if (keyword == "vn") ++counts[2];
     if (!line.empty() && line.front() == 'f') faces.push_back(line);
     start = end + 1;
   }
