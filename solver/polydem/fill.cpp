@@ -124,6 +124,21 @@ class BodyMaker {
 
 }  // namespace
 
+double bed_depth_estimate(const std::vector<HalfSpace>& interior, double z_low, double solid_volume,
+                          double solid_fraction) {
+  const double wanted = solid_volume / solid_fraction;
+  double lo = z_low, hi = z_low + 1.0;
+  for (int k = 0; k < 60 && interior_volume_below(interior, z_low, hi) < wanted; ++k) {
+    if (interior_volume_below(interior, z_low, hi) < 0.0) return std::numeric_limits<double>::quiet_NaN();
+    hi = z_low + 2.0 * (hi - z_low);
+  }
+  for (int k = 0; k < 40; ++k) {  // bisection to 1e-12 of the bracket
+    const double mid = 0.5 * (lo + hi);
+    (interior_volume_below(interior, z_low, mid) < wanted ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi) - z_low;
+}
+
 std::size_t FillPlan::body_count() const {
   std::size_t n = initial.size();
   for (const InsertionBatch& b : batches) n += b.bodies.size();

@@ -40,6 +40,13 @@ struct FillPlan {
   std::size_t body_count() const;
 };
 
+// The depth above the lowest interior point z_low at which `solid_volume` of bodies packed at
+// `solid_fraction` would stand: the loader's estimate of the settled bed (the run driver measures the
+// real one when the gate starts to open). NaN for an interior that is not bounded by the box and pyramid
+// planes of hopper_geometry.
+double bed_depth_estimate(const std::vector<HalfSpace>& interior, double z_low, double solid_volume,
+                          double solid_fraction);
+
 // Throws InputError (naming `mass_key`) when the lattice cannot hold the requested bodies and pouring is
 // off, or when the insertion region holds no site.
 FillPlan fill_hopper(const FillSpec& spec, const ShapeTemplate& shape, int template_index,

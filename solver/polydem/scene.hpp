@@ -102,8 +102,9 @@ struct InsertionBatch {
 struct HopperProbe {
   double floor_z =
       0.0;  // m: orifice plane; a body whose centre is below floor_z - bounding radius is discharged
-  double sink_z = -0.1;        // m: bodies whose centre falls below this are removed from the simulation
-  double gate_open_end = 0.0;  // s: time at which the orifice is fully open (for postproc windows)
+  double sink_z = -0.1;          // m: bodies whose centre falls below this are removed from the simulation
+  double gate_open_start = 0.0;  // s: time at which the gate starts to open (the settled-bed record)
+  double gate_open_end = 0.0;    // s: time at which the orifice is fully open (for postproc windows)
 };
 
 struct OutputSettings {
@@ -133,6 +134,12 @@ struct Scene {
   std::uint64_t seed = 1;
   // Every scene key with its resolved value, in file order, for run.json.
   std::vector<std::pair<std::string, std::string>> resolved;
+  // The files the scene was read from (the scene file, the files it includes, shape templates and wall
+  // meshes), and a hash over the resolved values and the bytes of the shape and mesh files: two runs
+  // with the same hash started from the same simulation input, whatever the comments or the layout of
+  // the scene files (run.json).
+  std::vector<std::string> input_files;
+  std::uint64_t input_hash = 0;
   // Things worth telling the user when the scene loads (template mass properties, ...).
   std::vector<std::string> notes;
 };

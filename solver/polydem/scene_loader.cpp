@@ -24,7 +24,7 @@ namespace po = boost::program_options;
 
 namespace {
 
-enum class KeyType { kReal, kInteger, kBool, kText, kVector };
+using KeyType = SceneValueType;
 
 struct KeySpec {
   SceneKey key;
@@ -77,6 +77,13 @@ const std::vector<KeySpec>& key_specs() {
        kInf,
        true},
       {{"hopper.orifice_depth", "0.15", "m", "orifice side in y, > 0 and < hopper.depth"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"hopper.orifice_side", "", "m",
+        "side of a square orifice, > 0: sets orifice_width and orifice_depth together (give neither of them "
+        "then); empty: those two keys apply"},
        KeyType::kReal,
        0,
        kInf,
@@ -269,6 +276,7 @@ struct Origin {
   std::string file;
   int line = 0;  // 0: default or override
   bool override = false;
+  std::string dir;  // directory that relative paths in the value resolve against
 };
 
 class Values {
@@ -278,6 +286,11 @@ class Values {
   void set(const std::string& key, const std::string& value, Origin origin) {
     values_[key] = value;
     origins_[key] = std::move(origin);
+    order_[key] = ++sets_;
+  }
+  // Of two keys, the one whose value was set later (file layers in reading order, then --set).
+  const std::string& later(const std::string& a, const std::string& b) const {
+    return order_.at(a) >= order_.at(b) ? a : b;
   }
   std::string where(const std::string& key) const {
     auto it = origins_.find(key);
@@ -289,6 +302,11 @@ class Values {
     throw InputError(where(key) + ": " + message);
   }
   const std::string& raw(const std::string& key) const { return values_.at(key); }
+  // A path written as the value of `key`, resolved against the directory of the file that wrote it.
+  std::filesystem::path path(const std::string& key, const std::filesystem::path& value) const {
+    if (value.empty() || value.is_absolute()) return value;
+    return std::filesystem::path(origins_.at(key).dir) / value;
+  }
 
   double real(const std::string& key) const {
     const KeySpec& spec = *find_spec(key);
@@ -344,6 +362,8 @@ class Values {
   std::string label_;
   std::map<std::string, std::string> values_;
   std::map<std::string, Origin> origins_;
+  std::map<std::string, long long> order_;
+  long long sets_ = 0;
 };
 
 po::options_description make_description() {
@@ -352,21 +372,39 @@ po::options_description make_description() {
   return desc;
 }
 
+// An `include = FILE` line of a scene file.
+struct IncludeLine {
+  int line = 0;
+  std::string file;  // as written
+};
+
+struct ScannedText {
+  std::map<std::string, int> lines;  // key -> line number
+  std::vector<IncludeLine> includes;
+  std::string body;  // the text with the include lines blanked (same line numbers), for Boost's parser
+};
+
 // Scans the file the way Boost's config parser reads it, to attach line numbers and catch what Boost
-// reports without them: unknown keys, keys in the wrong section, repeats, malformed lines.
-std::map<std::string, int> scan_lines(const std::string& text, const std::string& label) {
-  std::map<std::string, int> lines;
+// reports without them: unknown keys, keys in the wrong section, repeats, malformed lines. Takes the
+// include lines out, which Boost would not know.
+ScannedText scan_lines(const std::string& text, const std::string& label) {
+  ScannedText out;
   std::istringstream in(text);
-  std::string line, section;
-  for (int number = 1; std::getline(in, line); ++number) {
+  std::string raw_line, section;
+  for (int number = 1; std::getline(in, raw_line); ++number) {
+    std::string line = raw_line;
     const auto hash = line.find('#');
     if (hash != std::string::npos) line.resize(hash);
     line = trim(line);
-    if (line.empty()) continue;
+    if (line.empty()) {
+      out.body += raw_line + "\n";
+      continue;
+    }
     if (line.front() == '[') {
       if (line.back() != ']' || line.size() < 3)
         throw InputError(input_location(label, number, "") + ": malformed section header '" + line + "'");
       section = trim(line.substr(1, line.size() - 2));
+      out.body += raw_line + "\n";
       continue;
     }
     const auto eq = line.find('=');
@@ -374,6 +412,18 @@ std::map<std::string, int> scan_lines(const std::string& text, const std::string
       throw InputError(input_location(label, number, "") + ": expected 'key = value' or '[section]', got '" +
                        line + "'");
     const std::string name = trim(line.substr(0, eq));
+    if (name == "include") {
+      if (!section.empty())
+        throw InputError(input_location(label, number, "include") +
+                         ": include = FILE must come before the first [section] (found in [" + section +
+                         "])");
+      const std::string file = trim(line.substr(eq + 1));
+      if (file.empty()) throw InputError(input_location(label, number, "include") + ": expected a file name");
+      out.includes.push_back({number, file});
+      out.body += "\n";
+      continue;
+    }
+    out.body += raw_line + "\n";
     const std::string key = section.empty() ? name : section + "." + name;
     if (find_spec(key) == nullptr) {
       std::string hint;
@@ -390,12 +440,66 @@ std::map<std::string, int> scan_lines(const std::string& text, const std::string
       throw InputError(input_location(label, number, key) + ": unknown key" +
                        (section.empty() ? "" : " in section [" + section + "]") + hint);
     }
-    auto [it, inserted] = lines.emplace(key, number);
+    auto [it, inserted] = out.lines.emplace(key, number);
     if (!inserted)
       throw InputError(input_location(label, number, key) + ": key given twice (first on line " +
                        std::to_string(it->second) + ")");
   }
-  return lines;
+  return out;
+}
+
+std::string read_file_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Reads one scene file into `values`: first the files it includes (each in turn, recursively), then its
+// own keys, so a file's values replace those of the files it includes. `chain` holds the files being read,
+// to refuse an include cycle.
+void read_layer(const std::string& text, const std::string& label, const std::string& dir,
+                const po::options_description& desc, Values& values, std::vector<std::string>& chain,
+                std::vector<std::string>& files) {
+  constexpr std::size_t kMaxIncludeDepth = 16;
+  const ScannedText scanned = scan_lines(text, label);
+  for (const IncludeLine& include : scanned.includes) {
+    std::filesystem::path file(include.file);
+    if (file.is_relative()) file = std::filesystem::path(dir) / file;
+    const std::string where = input_location(label, include.line, "include");
+    if (!std::filesystem::is_regular_file(file)) throw InputError(where + ": cannot open " + file.string());
+    const std::string canonical = std::filesystem::weakly_canonical(file).string();
+    if (std::find(chain.begin(), chain.end(), canonical) != chain.end())
+      throw InputError(where + ": " + file.string() + " is already being read (an include cycle)");
+    if (chain.size() >= kMaxIncludeDepth)
+      throw InputError(where + ": includes nested deeper than " + std::to_string(kMaxIncludeDepth));
+    std::ifstream probe(file);
+    if (!probe) throw InputError(where + ": cannot open " + file.string());
+    chain.push_back(canonical);
+    files.push_back(file.string());
+    const std::string parent = file.parent_path().string();
+    read_layer(read_file_text(file), file.string(), parent.empty() ? "." : parent, desc, values, chain,
+               files);
+    chain.pop_back();
+  }
+  try {
+    std::istringstream in(scanned.body);
+    const po::parsed_options parsed = po::parse_config_file(in, desc, false);
+    for (const po::option& o : parsed.options) {
+      values.set(o.string_key, o.value.empty() ? "" : trim(o.value.front()),
+                 Origin{label, scanned.lines.at(o.string_key), false, dir});
+    }
+  } catch (const po::error& e) {
+    throw InputError(label + ": " + e.what());
+  }
+}
+
+// FNV-1a, 64 bit: the scene's input hash (Scene::input_hash).
+void hash_bytes(std::uint64_t& hash, std::string_view bytes) {
+  for (unsigned char c : bytes) {
+    hash ^= c;
+    hash *= 0x100000001b3ULL;
+  }
 }
 
 // A cluster template from a .clu file: mass properties of the union of its spheres, body frame on the
@@ -415,7 +519,7 @@ ShapeTemplate load_cluster_template(const std::string& path, const std::string& 
   return t;
 }
 
-Scene build_scene(const Values& v, const std::string& label, const std::string& base_dir) {
+Scene build_scene(const Values& v, const std::string& label) {
   Scene scene;
   scene.source = label;
   if (v.raw("scene.units") != "SI")
@@ -432,21 +536,27 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
   d.depth = v.real("hopper.depth");
   d.height = v.real("hopper.height");
   d.hopper_angle_deg = v.real("hopper.hopper_angle_deg");
-  d.orifice_width = v.real("hopper.orifice_width");
-  d.orifice_depth = v.real("hopper.orifice_depth");
+  // A square orifice is one key (hopper.orifice_side), so the smaller orifice of designs 2, 4 and 6 is
+  // changed in one place; the two side keys remain for rectangular ones. Whichever was set later wins,
+  // so --set hopper.orifice_width changes a design's orifice in x only.
+  const bool square = !v.raw("hopper.orifice_side").empty();
+  const std::string width_key =
+      square ? v.later("hopper.orifice_side", "hopper.orifice_width") : std::string("hopper.orifice_width");
+  const std::string depth_key =
+      square ? v.later("hopper.orifice_side", "hopper.orifice_depth") : std::string("hopper.orifice_depth");
+  d.orifice_width = v.real(width_key);
+  d.orifice_depth = v.real(depth_key);
   d.gate_open_start = v.real("hopper.gate_open_start");
   d.gate_open_end = v.real("hopper.gate_open_end");
   d.gate_gap = v.real("hopper.gate_gap");
   d.gate_margin = v.real("hopper.gate_margin");
   (void)v.integer("hopper.design");
   if (d.orifice_width >= d.width)
-    v.fail("hopper.orifice_width",
-           "orifice (" + v.raw("hopper.orifice_width") +
-               " m) must be narrower than the box (hopper.width = " + v.raw("hopper.width") + " m)");
+    v.fail(width_key, "orifice (" + v.raw(width_key) + " m) must be narrower than the box (hopper.width = " +
+                          v.raw("hopper.width") + " m)");
   if (d.orifice_depth >= d.depth)
-    v.fail("hopper.orifice_depth",
-           "orifice (" + v.raw("hopper.orifice_depth") +
-               " m) must be narrower than the box (hopper.depth = " + v.raw("hopper.depth") + " m)");
+    v.fail(depth_key, "orifice (" + v.raw(depth_key) + " m) must be narrower than the box (hopper.depth = " +
+                          v.raw("hopper.depth") + " m)");
   if (d.gate_open_end <= d.gate_open_start)
     v.fail("hopper.gate_open_end",
            "must be later than hopper.gate_open_start (" + v.raw("hopper.gate_open_start") + " s)");
@@ -467,11 +577,11 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
   if (shape == "sphere") {
     scene.templates.push_back(make_sphere_template("sphere", diameter / 2.0, density));
   } else if (shape == "cls1" || shape == "cls2" || shape == "cls3" || shape == "cluster") {
-    std::filesystem::path file = shape == "cluster"
-                                     ? std::filesystem::path(v.raw("particles.shape_file"))
-                                     : std::filesystem::path(v.raw("particles.mesh_dir")) / (shape + ".clu");
+    const std::filesystem::path file =
+        shape == "cluster" ? v.path("particles.shape_file", v.raw("particles.shape_file"))
+                           : v.path("particles.mesh_dir", v.raw("particles.mesh_dir")) / (shape + ".clu");
     if (file.empty()) v.fail("particles.shape_file", "shape = cluster needs a template file");
-    if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
+    scene.input_files.push_back(file.string());
     try {
       scene.templates.push_back(
           load_cluster_template(file.string(), shape, density, v.real("particles.shape_scale")));
@@ -481,11 +591,11 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
     scene.notes.push_back(scene.templates.back().summary);
   } else if (shape == "ps1" || shape == "ps2" || shape == "ps3" || shape == "polyhedron") {
     const std::string mesh = shape == "ps3" ? "cube.obj" : shape + ".obj";
-    std::filesystem::path file = shape == "polyhedron"
-                                     ? std::filesystem::path(v.raw("particles.shape_file"))
-                                     : std::filesystem::path(v.raw("particles.mesh_dir")) / mesh;
+    const std::filesystem::path file = shape == "polyhedron"
+                                           ? v.path("particles.shape_file", v.raw("particles.shape_file"))
+                                           : v.path("particles.mesh_dir", v.raw("particles.mesh_dir")) / mesh;
     if (file.empty()) v.fail("particles.shape_file", "shape = polyhedron needs a mesh file");
-    if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
+    scene.input_files.push_back(file.string());
     const std::string sizing = v.raw("particles.sizing");
     if (sizing != "inscribed" && sizing != "circumscribed")
       v.fail("particles.sizing", "expected inscribed or circumscribed, got '" + sizing + "'");
@@ -556,8 +666,8 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
     const double scale = v.real("walls.mesh_scale");
     std::string file;
     while (meshes >> file) {
-      std::filesystem::path p(file);
-      if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
+      const std::filesystem::path p = v.path("walls.meshes", file);
+      scene.input_files.push_back(p.string());
       try {
         scene.walls.push_back(read_wall_mesh(p.string(), p.stem().string(), scale));
       } catch (const InputError& e) {
@@ -566,6 +676,7 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
     }
   }
   scene.probe.floor_z = geo.floor_z;
+  scene.probe.gate_open_start = d.gate_open_start;
   scene.probe.gate_open_end = d.gate_open_end;
   const double sink_depth = v.real("sink.depth");
   if (sink_depth <= shape_t.bounding_radius + d.gate_gap)
@@ -609,15 +720,32 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
     const std::string what = e.what();
     v.fail("fill.mass", what.substr(what.find(": ") + 2));
   }
-  if (!scene.insertions.empty()) {
+  {
+    // The solid fraction of a poured random packing of spheres (about 0.6, paper-numbers 7d); the measured
+    // bed is recorded in run.json when the gate starts to open.
+    constexpr double kEstimatedSolidFraction = 0.6;
     std::size_t poured = 0;
     for (const InsertionBatch& b : scene.insertions) poured += b.bodies.size();
-    scene.insertion_deadline = d.gate_open_start;
+    const std::size_t total = scene.bodies.size() + poured;
+    const double depth = bed_depth_estimate(geo.interior, geo.floor_z,
+                                            static_cast<double>(total) * shape_t.mass / shape_t.density,
+                                            kEstimatedSolidFraction);
     std::ostringstream note;
-    note << "fill: " << scene.bodies.size() + poured << " bodies: " << scene.bodies.size()
-         << " on the lattice at t = 0, " << poured << " poured in " << scene.insertions.size()
-         << " batch(es) once the bed has settled below z = " << scene.insertions.front().clear_below
-         << " m (all before the gate opens at " << d.gate_open_start << " s)";
+    note << "fill: " << total << " bodies of " << shape_t.mass * 1e3 << " g (" << total * shape_t.mass
+         << " kg): ";
+    if (poured == 0) {
+      note << "all on the lattice at t = 0";
+    } else {
+      scene.insertion_deadline = d.gate_open_start;
+      note << scene.bodies.size() << " on the lattice at t = 0, " << poured << " poured in "
+           << scene.insertions.size()
+           << " batch(es) once the bed has settled below z = " << scene.insertions.front().clear_below
+           << " m (all before the gate opens at " << d.gate_open_start << " s)";
+    }
+    if (std::isfinite(depth))
+      note << "; settled at a solid fraction of " << kEstimatedSolidFraction << " the bed would stand about "
+           << std::setprecision(2) << depth
+           << " m deep (an estimate; run.json records the bed measured when the gate starts to open)";
     scene.notes.push_back(note.str());
   }
 
@@ -635,7 +763,17 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
     v.fail("output.frame_interval", "must be at least time.dt");
   if (scene.output.mass_interval < scene.time_step)
     v.fail("output.mass_interval", "must be at least time.dt");
-  for (const KeySpec& s : key_specs()) scene.resolved.emplace_back(s.key.name, v.raw(s.key.name));
+  for (const KeySpec& s : key_specs()) {
+    const std::string& name = s.key.name;
+    scene.resolved.emplace_back(name, v.raw(name == "hopper.orifice_width"   ? width_key
+                                            : name == "hopper.orifice_depth" ? depth_key
+                                                                             : name));
+  }
+  scene.input_hash = 0xcbf29ce484222325ULL;
+  for (const auto& [key, value] : scene.resolved) hash_bytes(scene.input_hash, key + "=" + value + "\n");
+  // Shape and mesh files change the input without changing a key (scene files only through their keys,
+  // and they are added to input_files after this).
+  for (const std::string& file : scene.input_files) hash_bytes(scene.input_hash, read_file_text(file));
   check_time_step(scene);
   return scene;
 }
@@ -645,7 +783,10 @@ Scene build_scene(const Values& v, const std::string& label, const std::string& 
 const std::vector<SceneKey>& scene_keys() {
   static const std::vector<SceneKey> keys = [] {
     std::vector<SceneKey> out;
-    for (const KeySpec& s : key_specs()) out.push_back(s.key);
+    for (const KeySpec& s : key_specs()) {
+      out.push_back(s.key);
+      out.back().type = s.type;
+    }
     return out;
   }();
   return keys;
@@ -653,21 +794,14 @@ const std::vector<SceneKey>& scene_keys() {
 
 Scene load_scene_text(const std::string& text, const std::string& label, const std::string& base_dir,
                       const std::vector<std::string>& overrides) {
-  const std::map<std::string, int> lines = scan_lines(text, label);
   const po::options_description desc = make_description();
 
   Values values(label);
-  for (const KeySpec& s : key_specs()) values.set(s.key.name, s.key.default_value, Origin{label, 0, false});
-  try {
-    std::istringstream in(text);
-    const po::parsed_options parsed = po::parse_config_file(in, desc, false);
-    for (const po::option& o : parsed.options) {
-      values.set(o.string_key, o.value.empty() ? "" : trim(o.value.front()),
-                 Origin{label, lines.at(o.string_key), false});
-    }
-  } catch (const po::error& e) {
-    throw InputError(label + ": " + e.what());
-  }
+  for (const KeySpec& s : key_specs())
+    values.set(s.key.name, s.key.default_value, Origin{label, 0, false, base_dir});
+  std::vector<std::string> chain = {std::filesystem::weakly_canonical(label).string()};
+  std::vector<std::string> scene_files = {label};
+  read_layer(text, label, base_dir, desc, values, chain, scene_files);
   for (const std::string& o : overrides) {
     const auto eq = o.find('=');
     const std::string key = trim(o.substr(0, eq));
@@ -675,9 +809,11 @@ Scene load_scene_text(const std::string& text, const std::string& label, const s
       throw InputError("--set " + o + ": expected section.key=value");
     if (find_spec(key) == nullptr)
       throw InputError("--set " + key + ": unknown key; run polydem-solve --list-keys for the accepted keys");
-    values.set(key, trim(o.substr(eq + 1)), Origin{"", 0, true});
+    values.set(key, trim(o.substr(eq + 1)), Origin{"", 0, true, base_dir});
   }
-  return build_scene(values, label, base_dir);
+  Scene scene = build_scene(values, label);
+  scene.input_files.insert(scene.input_files.begin(), scene_files.begin(), scene_files.end());
+  return scene;
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {

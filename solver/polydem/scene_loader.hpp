@@ -1,6 +1,12 @@
 // Turns a scene file (INI, read with Boost.Program_options' config-file parser) plus command-line
 // overrides into a validated Scene. This is the only place where scene text is parsed; every error names
 // the file, the line and the key, and what was expected.
+//
+// A scene file may start with `include = OTHER.cfg` lines (before its first [section]): the included
+// file's values are read first and the including file's own values replace them, so the six hopper
+// designs share one base file instead of six copies that drift. Paths written in a file (includes,
+// particles.mesh_dir, particles.shape_file, walls.meshes) resolve against the directory of the file
+// that wrote them; defaults and --set values against the directory of the scene file.
 #pragma once
 
 #include <ostream>
@@ -11,12 +17,16 @@
 
 namespace polydem {
 
+// What a key's value is, so that run.json can store it typed.
+enum class SceneValueType { kReal, kInteger, kBool, kText, kVector };
+
 // One documented scene key.
 struct SceneKey {
   std::string name;           // "section.key"
   std::string default_value;  // as written in a scene file
   std::string unit;           // SI unit, or "-" for dimensionless, "" for text
   std::string doc;            // one line: what it means and its valid range
+  SceneValueType type = SceneValueType::kText;
 };
 
 // Every key the loader accepts, in documentation order.

@@ -22,11 +22,16 @@ namespace fs = std::filesystem;
 
 const std::string kDesign1 = std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design1.cfg";
 
-std::string design1_text() {
-  std::ifstream in(kDesign1);
+std::string file_text(const fs::path& file) {
+  std::ifstream in(file);
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// The base file the six designs include: on its own a complete scene (design 1 at the key defaults).
+std::string base_text() {
+  return file_text(std::string(POLYDEM_SOURCE_DIR) + "/hoppers/hoehner2012.cfg");
 }
 
 // Replaces the first line that starts with `key =` (after indentation) by `replacement`.
@@ -74,7 +79,7 @@ TEST(SceneLoader, MissingFile) {
 }
 
 TEST(SceneLoader, UnknownKeyNamesFileLineAndKey) {
-  const std::string text = with_line(design1_text(), "density", "densty = 950");
+  const std::string text = with_line(base_text(), "density", "densty = 950");
   EXPECT_EQ(error_of(text).rfind("bad.cfg:" + std::to_string(line_of(text, "densty")) +
                                      ": particles.densty: unknown key in section [particles]",
                                  0),
@@ -83,7 +88,7 @@ TEST(SceneLoader, UnknownKeyNamesFileLineAndKey) {
 }
 
 TEST(SceneLoader, KeyInWrongSectionSaysWhereItBelongs) {
-  std::string text = design1_text();
+  std::string text = base_text();
   text = with_line(text, "gate_margin", "gate_margin = 0.01\ndensity = 950");
   const std::string e = error_of(text);
   EXPECT_NE(e.find("hopper.density: unknown key in section [hopper]; it belongs in section [particles]"),
@@ -92,30 +97,30 @@ TEST(SceneLoader, KeyInWrongSectionSaysWhereItBelongs) {
 }
 
 TEST(SceneLoader, WrongTypeNamesTheUnit) {
-  const std::string text = with_line(design1_text(), "width", "width = wide");
+  const std::string text = with_line(base_text(), "width", "width = wide");
   EXPECT_EQ(error_of(text), "bad.cfg:" + std::to_string(line_of(text, "width = wide")) +
                                 ": hopper.width: expected a number in m, got 'wide'");
-  EXPECT_NE(error_of(with_line(design1_text(), "allow_coarse_step", "allow_coarse_step = maybe"))
+  EXPECT_NE(error_of(with_line(base_text(), "allow_coarse_step", "allow_coarse_step = maybe"))
                 .find("time.allow_coarse_step: expected true or false, got 'maybe'"),
             std::string::npos);
 }
 
 TEST(SceneLoader, OutOfRangeValues) {
-  const std::string density = error_of(with_line(design1_text(), "density", "density = -950"));
+  const std::string density = error_of(with_line(base_text(), "density", "density = -950"));
   EXPECT_NE(density.find("particles.density: value -950 out of range"), std::string::npos) << density;
-  const std::string friction = error_of(with_line(design1_text(), "friction", "friction = 11"));
+  const std::string friction = error_of(with_line(base_text(), "friction", "friction = 11"));
   EXPECT_NE(friction.find("particles.friction: value 11 out of range"), std::string::npos) << friction;
-  const std::string orifice = error_of(design1_text(), {"hopper.orifice_width=0.5"});
+  const std::string orifice = error_of(base_text(), {"hopper.orifice_width=0.5"});
   EXPECT_EQ(orifice.rfind("--set hopper.orifice_width: orifice (0.5 m) must be narrower than the box", 0), 0u)
       << orifice;
-  EXPECT_EQ(error_of(design1_text(), {"output.frame_interval=1e-7"}),
+  EXPECT_EQ(error_of(base_text(), {"output.frame_interval=1e-7"}),
             "--set output.frame_interval: must be at least time.dt");
-  const std::string e = error_of(design1_text(), {"particles.restitution=0"});
+  const std::string e = error_of(base_text(), {"particles.restitution=0"});
   EXPECT_NE(e.find("particles.restitution: value 0 out of range"), std::string::npos) << e;
 }
 
 TEST(SceneLoader, ParticlesThatDoNotFit) {
-  const std::string e = error_of(design1_text(), {"fill.mass=100"});
+  const std::string e = error_of(base_text(), {"fill.mass=100"});
   const long long needed = std::llround(100.0 / test::design1({}).templates[0].mass);
   EXPECT_NE(e.find("--set fill.mass: 100 kg needs " + std::to_string(needed) + " bodies but the fcc lattice"),
             std::string::npos)
@@ -123,21 +128,21 @@ TEST(SceneLoader, ParticlesThatDoNotFit) {
 }
 
 TEST(SceneLoader, MalformedLinesAndRepeats) {
-  std::string text = design1_text() + "\n[output]\nthis line has no equals sign\n";
+  std::string text = base_text() + "\n[output]\nthis line has no equals sign\n";
   EXPECT_NE(error_of(text).find("expected 'key = value' or '[section]'"), std::string::npos);
-  text = design1_text() + "\n[output]\nframe_interval = 0.1\n";
+  text = base_text() + "\n[output]\nframe_interval = 0.1\n";
   EXPECT_NE(error_of(text).find("output.frame_interval: key given twice (first on line"), std::string::npos)
       << error_of(text);
-  EXPECT_NE(error_of(design1_text(), {"nonsense"}).find("--set nonsense: expected section.key=value"),
+  EXPECT_NE(error_of(base_text(), {"nonsense"}).find("--set nonsense: expected section.key=value"),
             std::string::npos);
-  EXPECT_NE(error_of(design1_text(), {"particles.colour=red"}).find("--set particles.colour: unknown key"),
+  EXPECT_NE(error_of(base_text(), {"particles.colour=red"}).find("--set particles.colour: unknown key"),
             std::string::npos);
 }
 
 TEST(SceneLoader, TimeStepTooCoarseForTheContact) {
-  const std::string e = error_of(design1_text(), {"time.dt=1e-4"});
+  const std::string e = error_of(base_text(), {"time.dt=1e-4"});
   EXPECT_NE(e.find("time.dt: time step 0.0001 s resolves the shortest contact"), std::string::npos) << e;
-  EXPECT_EQ(error_of(design1_text(), {"time.dt=1e-4", "time.allow_coarse_step=true"}), "");
+  EXPECT_EQ(error_of(base_text(), {"time.dt=1e-4", "time.allow_coarse_step=true"}), "");
 }
 
 TEST(SceneLoader, OverridesWin) {
@@ -154,15 +159,15 @@ TEST(SceneLoader, ExtraWallMeshesResolveAgainstTheSceneFile) {
       << "solid baffle\n"
          "facet normal 0 0 1\n outer loop\n  vertex -100 -100 600\n"
          "  vertex 100 -100 600\n  vertex 100 100 600\n endloop\nendfacet\nendsolid baffle\n";
-  const std::string text = with_line(with_line(design1_text(), "meshes", "meshes = baffle.stl"), "mesh_scale",
-                                     "mesh_scale = 0.001");
+  const std::string text =
+      with_line(with_line(base_text(), "meshes", "meshes = baffle.stl"), "mesh_scale", "mesh_scale = 0.001");
   const Scene s = load_scene_text(text, "scene.cfg", dir.string(), {"fill.mass=1"});
   const Wall& baffle = s.walls.back();
   EXPECT_EQ(baffle.name, "baffle");
   ASSERT_EQ(baffle.vertices.size(), 3u);
   EXPECT_DOUBLE_EQ(baffle.vertices[0].z(), 0.6);
   // A missing mesh names the key and the file.
-  const std::string e = error_of(with_line(design1_text(), "meshes", "meshes = nowhere.stl"));
+  const std::string e = error_of(with_line(base_text(), "meshes", "meshes = nowhere.stl"));
   EXPECT_NE(e.find("walls.meshes"), std::string::npos) << e;
   EXPECT_NE(e.find("nowhere.stl: mesh file not found"), std::string::npos) << e;
   fs::remove_all(dir);
@@ -194,7 +199,7 @@ TEST(SceneLoader, PolyhedronShapesLoadWithTheirMassProperties) {
 }
 
 TEST(SceneLoader, BadPolyhedronKeysNameTheKey) {
-  const std::string text = design1_text();
+  const std::string text = base_text();
   EXPECT_NE(
       error_of(text, {"particles.shape=ps3", "fill.pour=off"}).find("fill.mass: 15 kg needs 5251 bodies"),
       std::string::npos);
@@ -234,10 +239,167 @@ TEST(SceneLoader, BadPolyhedronMeshNamesTheFileAndFace) {
            "f 3 4 8\nf 3 8 7\nf 4 1 5\n";
   }
   const std::string e =
-      error_of(design1_text(), {"particles.shape=polyhedron", "particles.shape_file=" + mesh.string()});
+      error_of(base_text(), {"particles.shape=polyhedron", "particles.shape_file=" + mesh.string()});
   EXPECT_EQ(e.rfind("--set particles.shape_file: " + mesh.string(), 0), 0u) << e;
   EXPECT_NE(e.find("open"), std::string::npos) << e;
   fs::remove_all(dir);
+}
+
+// A scratch directory of scene files, removed at the end of the test.
+class SceneDir {
+ public:
+  explicit SceneDir(const std::string& name)
+      : path_(fs::temp_directory_path() / ("polydem_scenes_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~SceneDir() { fs::remove_all(path_); }
+  std::string write(const std::string& name, const std::string& text) const {
+    const fs::path file = path_ / name;
+    fs::create_directories(file.parent_path());
+    std::ofstream(file) << text;
+    return file.string();
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+std::string load_error(const std::string& file, const std::vector<std::string>& overrides = {}) {
+  try {
+    load_scene(file, overrides);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SceneLoader, IncludedValuesAreReplacedByTheIncludingFile) {
+  const Scene d2 = load_scene(std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design2.cfg", {"fill.mass=1"});
+  const Scene d5 = load_scene(std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design5.cfg", {"fill.mass=1"});
+  EXPECT_EQ(d2.probe.gate_open_start, 1.0);  // from hoehner2012.cfg
+  EXPECT_EQ(d2.end_time, 20.0);
+  ASSERT_EQ(d2.input_files.size(), 2u);
+  EXPECT_NE(d2.input_files[1].find("hoehner2012.cfg"), std::string::npos);
+  // The design file's own keys: the orifice (one key for both sides) and the angle.
+  const auto value = [](const Scene& s, const std::string& key) {
+    for (const auto& [k, v] : s.resolved)
+      if (k == key) return v;
+    return std::string("(none)");
+  };
+  EXPECT_EQ(value(d2, "hopper.orifice_width"), "0.125");
+  EXPECT_EQ(value(d2, "hopper.orifice_depth"), "0.125");
+  EXPECT_EQ(value(d5, "hopper.hopper_angle_deg"), "60");
+  EXPECT_EQ(value(d5, "hopper.design"), "5");
+  // A file's own value replaces the included one; --set replaces both.
+  SceneDir dir("layers");
+  dir.write("base.cfg", "[fill]\nmass = 1.0\nseed = 3\n");
+  const std::string top = dir.write("top.cfg", "include = base.cfg\n[fill]\nseed = 4\n");
+  const Scene s = load_scene(top);
+  EXPECT_EQ(s.bodies.size(), 129u);  // 1 kg of spheres from base.cfg
+  EXPECT_EQ(s.seed, 4u);
+  EXPECT_EQ(load_scene(top, {"fill.seed=5"}).seed, 5u);
+}
+
+TEST(SceneLoader, ErrorsInAnIncludedFileNameThatFileAndLine) {
+  SceneDir dir("include_errors");
+  const std::string base = dir.write("base.cfg", "[fill]\nmass = 1.0\n\n[particles]\ndensity = heavy\n");
+  const std::string top = dir.write("top.cfg", "# a comment\ninclude = base.cfg\n[fill]\nseed = 2\n");
+  EXPECT_EQ(load_error(top), base + ":5: particles.density: expected a number in kg/m^3, got 'heavy'");
+  dir.write("unknown.cfg", "[fill]\nmas = 1.0\n");
+  EXPECT_EQ(
+      load_error(dir.write("t2.cfg", "include = unknown.cfg\n"))
+          .rfind((dir.path() / "unknown.cfg").string() + ":2: fill.mas: unknown key in section [fill]", 0),
+      0u);
+  // A missing file, an include inside a section, a cycle: each names the including file's line.
+  EXPECT_EQ(
+      load_error(dir.write("t3.cfg", "\ninclude = nowhere.cfg\n")),
+      (dir.path() / "t3.cfg").string() + ":2: include: cannot open " + (dir.path() / "nowhere.cfg").string());
+  EXPECT_EQ(load_error(dir.write("t4.cfg", "[fill]\ninclude = base.cfg\n")),
+            (dir.path() / "t4.cfg").string() +
+                ":2: include: include = FILE must come before the first [section] (found in [fill])");
+  dir.write("a.cfg", "include = b.cfg\n");
+  dir.write("b.cfg", "include = a.cfg\n");
+  const std::string cycle = load_error((dir.path() / "a.cfg").string());
+  EXPECT_EQ(cycle, (dir.path() / "b.cfg").string() + ":1: include: " + (dir.path() / "a.cfg").string() +
+                       " is already being read (an include cycle)");
+  // A key twice in one file is an error, as before; once in each of two files is a replacement.
+  EXPECT_NE(load_error(dir.write("t5.cfg", "include = base.cfg\n[fill]\nseed = 1\nseed = 2\n"))
+                .find("fill.seed: key given twice (first on line 3)"),
+            std::string::npos);
+}
+
+TEST(SceneLoader, PathsResolveAgainstTheFileThatWroteThem) {
+  // The base lives in another directory and names the meshes relative to itself.
+  SceneDir dir("paths");
+  const std::string meshes = std::string(POLYDEM_SOURCE_DIR) + "/meshes";
+  dir.write("shared/base.cfg", "[particles]\nshape = ps2\nmesh_dir = " +
+                                   fs::relative(meshes, dir.path() / "shared").string() + "\n");
+  const std::string top = dir.write("top.cfg", "include = shared/base.cfg\n[fill]\nmass = 0.1\n");
+  const Scene s = load_scene(top);
+  EXPECT_EQ(s.templates.at(0).kind, ShapeKind::kPolyhedron);
+  EXPECT_EQ(fs::weakly_canonical(s.input_files.back()), fs::weakly_canonical(meshes + "/ps2.obj"));
+  // A --set value resolves against the scene file, as it did before includes.
+  EXPECT_NE(
+      load_error(top, {"particles.mesh_dir=elsewhere"}).find((dir.path() / "elsewhere/ps2.obj").string()),
+      std::string::npos)
+      << load_error(top, {"particles.mesh_dir=elsewhere"});
+}
+
+TEST(SceneLoader, SquareOrificeIsOneKey) {
+  const std::string design2 = std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design2.cfg";
+  const Scene four = load_scene(design2, {"fill.mass=1", "hopper.orifice_side=0.1"});
+  const Wall& gate = four.walls.back();
+  double x_max = -1.0, y_max = -1.0;
+  for (const Vec3& p : gate.vertices) x_max = std::max(x_max, p.x()), y_max = std::max(y_max, p.y());
+  EXPECT_DOUBLE_EQ(x_max, 0.05 + 0.01);  // half the orifice plus the gate margin, both ways
+  EXPECT_DOUBLE_EQ(y_max, 0.05 + 0.01);
+  // Whichever is set later wins: a side key after the design's orifice_side changes that side only.
+  const auto value = [](const Scene& sc, const std::string& key) {
+    for (const auto& [k, v] : sc.resolved)
+      if (k == key) return v;
+    return std::string("(none)");
+  };
+  const Scene wide = load_scene(design2, {"fill.mass=1", "hopper.orifice_width=0.15"});
+  EXPECT_EQ(value(wide, "hopper.orifice_width"), "0.15");
+  EXPECT_EQ(value(wide, "hopper.orifice_depth"), "0.125");
+  EXPECT_EQ(
+      value(load_scene(design2, {"fill.mass=1", "hopper.orifice_width=0.15", "hopper.orifice_side=0.1"}),
+            "hopper.orifice_width"),
+      "0.1");
+  EXPECT_EQ(
+      load_error(design2, {"hopper.orifice_side=0.3"}),
+      "--set hopper.orifice_side: orifice (0.3 m) must be narrower than the box (hopper.depth = 0.2 m)");
+}
+
+TEST(SceneLoader, InputHashFollowsTheValuesAndTheShapeFiles) {
+  SceneDir dir("hash");
+  const std::string plain = dir.write("plain.cfg", "[fill]\nmass = 0.2\n");
+  const std::string commented = dir.write("commented.cfg", "# same values\n\n[fill]\nmass = 0.20   # kg\n");
+  const std::string layered = dir.write("layered.cfg", "include = plain.cfg\n");
+  const std::uint64_t h = load_scene(plain).input_hash;
+  EXPECT_EQ(load_scene(layered).input_hash, h);  // the same values from two files
+  EXPECT_NE(load_scene(commented).input_hash, h) << "0.20 is written differently from 0.2";
+  EXPECT_EQ(load_scene(commented, {"fill.mass=0.2"}).input_hash, h);
+  EXPECT_NE(load_scene(plain, {"fill.seed=2"}).input_hash, h);
+  // A shape file's bytes count, so an edited mesh is another input.
+  const std::string cube = file_text(std::string(POLYDEM_SOURCE_DIR) + "/meshes/cube.obj");
+  dir.write("m/cube.obj", cube);
+  const std::vector<std::string> shape = {"particles.shape=polyhedron", "particles.shape_file=m/cube.obj",
+                                          "time.dt=auto"};
+  const std::uint64_t before = load_scene(plain, shape).input_hash;
+  dir.write("m/cube.obj", cube + "# edited\n");
+  EXPECT_NE(load_scene(plain, shape).input_hash, before);
+}
+
+TEST(SceneLoader, FillNoteGivesTheBodyCountAndTheBedDepth) {
+  const Scene s = test::design1({});
+  const auto fill = std::find_if(s.notes.begin(), s.notes.end(),
+                                 [](const std::string& n) { return n.rfind("fill: 1930 bodies", 0) == 0; });
+  ASSERT_NE(fill, s.notes.end()) << (s.notes.empty() ? "no notes" : s.notes.front());
+  // 15 kg of PE at a solid fraction of 0.6 in the 0.4 x 0.2 m box: 15 / 950 / 0.6 / 0.08 = 0.33 m.
+  EXPECT_NE(fill->find("about 0.33 m deep"), std::string::npos) << *fill;
 }
 
 TEST(SceneLoader, EveryKeyIsDocumented) {
