@@ -1,17 +1,25 @@
 #include "polydem/run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
+#include <ctime>
+#include <deque>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "polydem/atomic_file.hpp"
 #include "polydem/error.hpp"
 #include "polydem/frame_writer.hpp"
 #include "polydem/output_contract.hpp"
+#include "polydem/scene_loader.hpp"
 
 #ifndef POLYDEM_VERSION
 #define POLYDEM_VERSION "unknown"
+#endif
+#ifndef POLYDEM_GIT_COMMIT
+#define POLYDEM_GIT_COMMIT "unknown"
 #endif
 
 namespace polydem {
@@ -19,35 +27,10 @@ namespace polydem {
 namespace {
 
 namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
 
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    switch (ch) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(ch) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", ch);
-          out += buf;
-        } else {
-          out += ch;
-        }
-    }
-  }
-  return out + "\"";
-}
+// The version of run.json's layout; readers (postproc's run_info) check it.
+constexpr int kRunJsonVersion = 2;
 
 bool is_run_file(const fs::path& p) {
   const std::string name = p.filename().string();
@@ -91,46 +74,186 @@ std::string format_duration(double seconds) {
   return buf;
 }
 
+// FNV-1a over the executable's bytes: identifies the binary a run came from even when its version string
+// and git commit are the same (a local rebuild). Empty when /proc/self/exe cannot be read.
+std::string binary_hash() {
+  std::ifstream in("/proc/self/exe", std::ios::binary);
+  if (!in) return "";
+  std::uint64_t hash = 0xcbf29ce484222325ULL;
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    for (std::streamsize k = 0; k < in.gcount(); ++k) {
+      hash ^= static_cast<unsigned char>(buffer[k]);
+      hash *= 0x100000001b3ULL;
+    }
+  }
+  return hash_hex(hash);
+}
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+// A scene value typed as the key table says (numbers, integers, booleans, three-vectors); text, and values
+// such as time.dt = auto or an empty optional key, stay strings (empty: null).
+Json typed_value(const std::string& key, const std::string& text) {
+  if (text.empty()) return nullptr;
+  SceneValueType type = SceneValueType::kText;
+  for (const SceneKey& k : scene_keys()) {
+    if (k.name == key) type = k.type;
+  }
+  char* end = nullptr;
+  switch (type) {
+    case SceneValueType::kReal: {
+      const double v = std::strtod(text.c_str(), &end);
+      if (end == text.c_str() + text.size()) return v;
+      break;
+    }
+    case SceneValueType::kInteger: {
+      const long long v = std::strtoll(text.c_str(), &end, 10);
+      if (end == text.c_str() + text.size()) return v;
+      break;
+    }
+    case SceneValueType::kBool: {
+      std::string t = text;
+      std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return std::tolower(c); });
+      if (t == "true" || t == "yes" || t == "on" || t == "1") return true;
+      if (t == "false" || t == "no" || t == "off" || t == "0") return false;
+      break;
+    }
+    case SceneValueType::kVector: {
+      std::istringstream in(text);
+      double x, y, z;
+      if (in >> x >> y >> z) return Json::array({x, y, z});
+      break;
+    }
+    case SceneValueType::kText:
+      break;
+  }
+  return text;
+}
+
+Json work_json(const PolyhedronWork& work) {
+  return Json{{"candidates", work.candidates},
+              {"plane_queries", work.plane_queries},
+              {"touching", work.touching},
+              {"contact_points", work.contact_points}};
+}
+
+// What stays the same over a run: written once into every version of run.json.
+struct Provenance {
+  std::string binary_hash;
+  std::string started_at;
+};
+
+struct StopState {
+  bool stopped = false;
+  double kinetic_energy = 0.0;      // J/kg at the stop
+  double kinetic_energy_max = 0.0;  // J/kg, largest over the idle window before the stop
+  double max_speed = 0.0;           // m/s, fastest body in the hopper at the stop
+};
+
 void write_run_json(const fs::path& dir, const Solver& solver, const RunOptions& options, const RunSummary& s,
-                    const std::string& status, const std::string& error) {
+                    const Provenance& provenance, const StopState& stop, const std::string& status,
+                    const std::string& error) {
   const Scene& scene = solver.scene();
-  std::ostringstream j;
-  j.precision(12);
-  j << "{\n";
-  j << "  \"polydem_version\": " << json_string(POLYDEM_VERSION) << ",\n";
-  j << "  \"status\": " << json_string(status) << ",\n";
-  if (!error.empty()) j << "  \"error\": " << json_string(error) << ",\n";
-  j << "  \"scene_file\": " << json_string(scene.source) << ",\n";
-  j << "  \"command_line\": " << json_string(options.command_line) << ",\n";
-  j << "  \"threads\": " << solver.threads() << ",\n";
-  j << "  \"time_step_s\": " << scene.time_step << ",\n";
-  j << "  \"shortest_contact_s\": " << solver.shortest_contact_time() << ",\n";
-  j << "  \"steps\": " << s.steps << ",\n";
-  j << "  \"simulated_time_s\": " << solver.world().time << ",\n";
-  j << "  \"wall_seconds\": " << s.wall_seconds << ",\n";
-  j << "  \"particle_steps_per_second\": " << (s.wall_seconds > 0 ? s.body_steps / s.wall_seconds : 0.0)
-    << ",\n";
-  j << "  \"state_hash\": " << json_string(hash_hex(s.state_hash)) << ",\n";
-  j << "  \"bodies_initial\": " << scene.bodies.size() << ",\n";
-  j << "  \"bodies_final\": " << solver.world().body_count() << ",\n";
-  j << "  \"initial_mass_kg\": " << ng_to_kg(solver.world().initial_mass_ng) << ",\n";
-  j << "  \"mass_in_hopper_kg\": " << ng_to_kg(s.final_mass.in_hopper_ng) << ",\n";
-  j << "  \"discharged_mass_kg\": " << ng_to_kg(s.final_mass.discharged_ng) << ",\n";
-  j << "  \"frames\": " << s.frames << ",\n";
-  j << "  \"profile_s\": " << solver.profile().json() << ",\n";
-  for (const auto& [name, work] : {std::pair{"polyhedron_pairs", solver.polyhedron_pair_work()},
-                                   std::pair{"polyhedron_walls", solver.polyhedron_wall_work()}}) {
-    j << "  \"" << name << "\": {\"candidates\": " << work.candidates
-      << ", \"plane_queries\": " << work.plane_queries << ", \"touching\": " << work.touching
-      << ", \"contact_points\": " << work.contact_points << "},\n";
+  Json j;
+  j["run_json_version"] = kRunJsonVersion;
+  j["polydem_version"] = POLYDEM_VERSION;
+  j["status"] = status;
+  if (!error.empty()) j["error"] = error;
+  j["scene_file"] = scene.source;
+  j["command_line"] = options.command_line;
+  j["provenance"] = Json{{"scene_files_and_meshes", scene.input_files},
+                         {"input_hash", hash_hex(scene.input_hash)},
+                         {"seed", scene.seed},
+                         {"polydem_version", POLYDEM_VERSION},
+                         {"git_commit", POLYDEM_GIT_COMMIT},
+                         {"binary_hash", provenance.binary_hash},
+                         {"started_at_utc", provenance.started_at}};
+  j["threads"] = solver.threads();
+  j["time_step_s"] = scene.time_step;
+  j["shortest_contact_s"] = solver.shortest_contact_time();
+  j["end_time_s"] = scene.end_time;
+  j["steps"] = s.steps;
+  j["simulated_time_s"] = solver.world().time;
+  j["wall_seconds"] = s.wall_seconds;
+  j["particle_steps_per_second"] = s.wall_seconds > 0 ? s.body_steps / s.wall_seconds : 0.0;
+  j["state_hash"] = hash_hex(s.state_hash);
+  j["bodies_initial"] = scene.bodies.size();
+  std::size_t poured = 0;
+  for (const InsertionBatch& b : scene.insertions) poured += b.bodies.size();
+  j["bodies_poured"] = poured;
+  j["bodies_final"] = solver.world().body_count();
+  j["initial_mass_kg"] = ng_to_kg(solver.world().initial_mass_ng);
+  j["mass_in_hopper_kg"] = ng_to_kg(s.final_mass.in_hopper_ng);
+  j["discharged_mass_kg"] = ng_to_kg(s.final_mass.discharged_ng);
+  j["frames"] = s.frames;
+  Json timeline = Json::array();
+  for (const FrameTiming& f : s.timeline)
+    timeline.push_back(Json::array({f.time, f.wall_seconds, f.steps, f.body_steps, f.bodies}));
+  j["frame_timeline"] =
+      Json{{"columns", {"time_s", "wall_s", "steps", "body_steps", "bodies"}}, {"rows", timeline}};
+  if (s.bed.taken) {
+    j["gate_opening"] = Json{{"time_s", s.bed.time},
+                             {"bodies", s.bed.bodies},
+                             {"bodies_waiting", s.bed.bodies_waiting},
+                             {"bed_height_m", s.bed.height},
+                             {"bed_top_m", s.bed.top},
+                             {"kinetic_energy_j_per_kg", s.bed.kinetic_energy},
+                             {"fastest_body_m_per_s", s.bed.max_speed},
+                             {"settled", s.bed.settled}};
   }
-  j << "  \"scene\": {";
-  for (std::size_t k = 0; k < scene.resolved.size(); ++k) {
-    j << (k ? ",\n    " : "\n    ") << json_string(scene.resolved[k].first) << ": "
-      << json_string(scene.resolved[k].second);
+  const StopCriterion& c = scene.stop;
+  Json stop_json{{"enabled", c.enabled},
+                 {"idle_time_s", c.idle_time},
+                 {"kinetic_energy_j_per_kg", c.kinetic_energy},
+                 {"max_speed_m_per_s", c.max_speed},
+                 {"margin_s", c.margin},
+                 {"earliest_s", scene.probe.gate_open_end + c.margin}};
+  if (status != "running") {
+    stop_json["reason"] = stop_reason_name(s.stop_reason);
+    stop_json["time_s"] = s.stop_time;
+    stop_json["last_discharge_s"] = s.last_discharge_time;
+    if (stop.stopped) {
+      stop_json["evidence"] = Json{{"kinetic_energy_j_per_kg", stop.kinetic_energy},
+                                   {"kinetic_energy_max_over_idle_j_per_kg", stop.kinetic_energy_max},
+                                   {"fastest_body_m_per_s", stop.max_speed},
+                                   {"bodies_in_hopper", s.final_mass.bodies_in_hopper},
+                                   {"mass_in_hopper_kg", ng_to_kg(s.final_mass.in_hopper_ng)}};
+    }
   }
-  j << "\n  }\n}\n";
-  write_text_atomically(dir / contract::kRunJsonName, j.str());
+  j["stop"] = stop_json;
+  j["profile_s"] = Json::parse(solver.profile().json());
+  j["polyhedron_pairs"] = work_json(solver.polyhedron_pair_work());
+  j["polyhedron_walls"] = work_json(solver.polyhedron_wall_work());
+  Json values = Json::object();
+  for (const auto& [key, value] : scene.resolved) values[key] = typed_value(key, value);
+  j["scene"] = values;
+  write_text_atomically(dir / contract::kRunJsonName, j.dump(2) + "\n");
+}
+
+// Kinetic energy per kilogram in the hopper and the fastest body in it.
+struct Motion {
+  double kinetic_energy = 0.0;  // J/kg
+  double max_speed = 0.0;       // m/s
+};
+
+Motion bed_motion(const Solver& solver) {
+  const HopperMass m = solver.hopper_mass();
+  const World& w = solver.world();
+  Motion motion;
+  const double mass = ng_to_kg(m.in_hopper_ng);
+  motion.kinetic_energy = mass > 0.0 ? solver.kinetic_energy() / mass : 0.0;
+  for (std::size_t i = 0; i < w.body_count(); ++i) {
+    if (!w.discharged[i]) motion.max_speed = std::max(motion.max_speed, w.velocity[i].norm());
+  }
+  return motion;
 }
 
 }  // namespace
@@ -160,6 +283,43 @@ void prepare_output_directory(const fs::path& directory, bool overwrite) {
   fs::create_directories(directory);
 }
 
+const char* stop_reason_name(StopReason reason) {
+  switch (reason) {
+    case StopReason::kEndTime:
+      return "end_time";
+    case StopReason::kFlowStopped:
+      return "flow_stopped";
+    case StopReason::kHopperEmpty:
+      return "hopper_empty";
+  }
+  return "unknown";
+}
+
+BedRecord measure_bed(const Solver& solver) {
+  const World& w = solver.world();
+  const Scene& scene = solver.scene();
+  BedRecord bed;
+  bed.taken = true;
+  bed.time = w.time;
+  bed.bodies = w.body_count();
+  for (std::size_t k = w.next_insertion; k < scene.insertions.size(); ++k)
+    bed.bodies_waiting += scene.insertions[k].bodies.size();
+  std::vector<double> tops;
+  for (std::size_t i = 0; i < w.body_count(); ++i) {
+    if (!w.discharged[i]) tops.push_back(w.position[i].z() + w.radius[i] - scene.probe.floor_z);
+  }
+  if (!tops.empty()) {
+    std::sort(tops.begin(), tops.end());
+    bed.top = tops.back();
+    bed.height = tops[static_cast<std::size_t>(std::floor(0.99 * static_cast<double>(tops.size() - 1)))];
+  }
+  const Motion motion = bed_motion(solver);
+  bed.kinetic_energy = motion.kinetic_energy;
+  bed.max_speed = motion.max_speed;
+  bed.settled = bed.kinetic_energy <= scene.stop.kinetic_energy;
+  return bed;
+}
+
 RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
   using clock = std::chrono::steady_clock;
   const Scene& scene = solver.scene();
@@ -168,29 +328,70 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
   const std::int64_t frame_every = std::max<std::int64_t>(1, std::llround(scene.output.frame_interval / dt));
   const std::int64_t mass_every = std::max<std::int64_t>(1, std::llround(scene.output.mass_interval / dt));
   const fs::path& dir = options.output_directory;
+  // Half a step of slack on every time comparison, so t = k dt lands on the side it is meant to.
+  const double slack = 0.5 * dt;
+  const StopCriterion& criterion = scene.stop;
+  const double earliest_stop = scene.probe.gate_open_end + criterion.margin;
 
   FrameWriter frames(dir);
   MassRecord mass;
   RunSummary summary;
+  StopState stop;
+  const Provenance provenance{binary_hash(), utc_now()};
   const auto start = clock::now();
   auto last_progress = start;
+  std::int64_t discharged_so_far = 0;
+  std::deque<std::pair<double, double>> idle_energy;  // (time, J/kg) over the last idle_time
 
+  auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
   auto write_frame = [&] {
     StageTimer t(solver.profile().output);
     frames.write(solver);
     mass.save(dir);
+    summary.wall_seconds = elapsed();
+    summary.frames = frames.frames_written();
+    summary.timeline.push_back(FrameTiming{solver.world().time, summary.wall_seconds, summary.steps,
+                                           summary.body_steps, solver.world().body_count()});
+    write_run_json(dir, solver, options, summary, provenance, stop, "running", "");
   };
   auto finish = [&](const std::string& status, const std::string& error) {
-    summary.wall_seconds = std::chrono::duration<double>(clock::now() - start).count();
+    summary.wall_seconds = elapsed();
     summary.state_hash = solver.state_hash();
     summary.frames = frames.frames_written();
     summary.final_mass = solver.hopper_mass();
+    summary.stop_time = solver.world().time;
     if (mass.last_step() != solver.world().step) mass.add(solver);
     mass.save(dir);
-    write_run_json(dir, solver, options, summary, status, error);
+    write_run_json(dir, solver, options, summary, provenance, stop, status, error);
+  };
+  // At each mass record: the discharge clock, and whether the run may end here.
+  auto flow_has_stopped = [&]() -> bool {
+    const HopperMass m = solver.hopper_mass();
+    const double t = solver.world().time;
+    if (m.bodies_discharged > discharged_so_far) {
+      discharged_so_far = m.bodies_discharged;
+      summary.last_discharge_time = t;
+    }
+    if (!criterion.enabled || t < earliest_stop - criterion.idle_time - slack) return false;
+    const Motion motion = bed_motion(solver);
+    idle_energy.emplace_back(t, motion.kinetic_energy);
+    while (idle_energy.front().first < t - criterion.idle_time - slack) idle_energy.pop_front();
+    if (t < earliest_stop - slack) return false;
+    const bool empty = m.bodies_in_hopper == 0;
+    const bool still = t - summary.last_discharge_time >= criterion.idle_time - slack &&
+                       motion.kinetic_energy <= criterion.kinetic_energy &&
+                       motion.max_speed <= criterion.max_speed;
+    if (!empty && !still) return false;
+    summary.stop_reason = empty ? StopReason::kHopperEmpty : StopReason::kFlowStopped;
+    stop.stopped = true;
+    stop.kinetic_energy = motion.kinetic_energy;
+    stop.max_speed = motion.max_speed;
+    for (const auto& [time, energy] : idle_energy)
+      stop.kinetic_energy_max = std::max(stop.kinetic_energy_max, energy);
+    return true;
   };
 
-  write_run_json(dir, solver, options, summary, "running", "");
+  write_run_json(dir, solver, options, summary, provenance, stop, "running", "");
   mass.add(solver);
   write_frame();
   try {
@@ -199,17 +400,27 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
       solver.step();
       ++summary.steps;
       const std::int64_t k = solver.world().step;
+      if (!summary.bed.taken && solver.world().time >= scene.probe.gate_open_start - slack) {
+        summary.bed = measure_bed(solver);
+        if (!summary.bed.settled && options.progress) log << "\n";
+        if (!summary.bed.settled)
+          log << "warning: the bed still moves when the gate starts to open (t = " << summary.bed.time
+              << " s): kinetic energy " << summary.bed.kinetic_energy
+              << " J/kg > stop.kinetic_energy = " << criterion.kinetic_energy << " J/kg\n";
+      }
+      bool stopping = false;
       if (k % mass_every == 0 || k % frame_every == 0) {
         StageTimer t(solver.profile().output);
         mass.add(solver);
+        stopping = flow_has_stopped();
       }
-      if (k % frame_every == 0 || k == total_steps) write_frame();
+      if (k % frame_every == 0 || k == total_steps || stopping) write_frame();
+      if (stopping) break;
       if (options.progress && (k & 255) == 0) {
         const auto now = clock::now();
         if (now - last_progress > std::chrono::milliseconds(500)) {
           last_progress = now;
-          const double elapsed = std::chrono::duration<double>(now - start).count();
-          const double rate = static_cast<double>(summary.steps) / elapsed;
+          const double rate = static_cast<double>(summary.steps) / elapsed();
           const HopperMass m = solver.hopper_mass();
           char line[200];
           std::snprintf(

@@ -1,11 +1,30 @@
-// The run driver: steps a Solver to the end time and is the observer of the run: frames at the frame
-// interval, the mass record at the mass interval, run.json, and a progress line on a terminal.
+// The run driver: steps a Solver to the end time, or to the flow stop (Scene::stop), and is the observer
+// of the run: frames at the frame interval, the mass record at the mass interval, run.json, and a
+// progress line on a terminal.
+//
+// Why a flow stop: Table 4 of Hoehner et al. (2012) is the residual mass at t = 20 s, yet a flat-bottom
+// hopper stops discharging seconds earlier and the rest of the 20 s is a still bed, costly for clusters
+// and polyhedra. A run with stop.enabled ends once no body has been discharged for stop.idle_time, the
+// kinetic energy per kilogram in the hopper is at most stop.kinetic_energy and no body in the hopper is
+// faster than stop.max_speed (or the hopper is empty), never before the orifice is fully open plus
+// stop.margin. The speed bound matters: without rolling resistance a single sphere rolls across a flat
+// floor at a constant speed, a motion the bulk energy of a large bed hides. run.json records why and when it
+// stopped and the evidence (last discharge, the energy at the stop and its largest value over the idle
+// window, the fastest body), so a reader can judge that nothing would have left by the end time.
+//
+// run.json (written with nlohmann::json, so doubles round-trip and NaN becomes null) also records the
+// provenance: scene file and the files it includes, a hash of the resolved scene and of the shape and
+// mesh files (Scene::input_hash), seed, binary version, git commit when the build knows it, a hash of the
+// executable, threads, wall time and status. It is rewritten at every frame with status "running", so a
+// run that was killed says it did not finish. And it records the bed when the gate starts to open: body
+// count, bodies still waiting to be poured, bed height and kinetic energy.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "polydem/solver.hpp"
 
@@ -18,6 +37,33 @@ struct RunOptions {
   std::string command_line;  // echoed in run.json
 };
 
+enum class StopReason { kEndTime, kFlowStopped, kHopperEmpty };
+const char* stop_reason_name(StopReason reason);  // "end_time", "flow_stopped", "hopper_empty"
+
+// The bed when the gate starts to open (the first step at or after hopper.gate_open_start).
+struct BedRecord {
+  bool taken = false;
+  double time = 0.0;               // s
+  std::size_t bodies = 0;          // live bodies
+  std::size_t bodies_waiting = 0;  // of the pour, not yet inserted
+  // m above the orifice plane: the 0.99 quantile of the body tops (centre + bounding radius), so a few
+  // bodies resting on the heap do not count, and the highest top.
+  double height = 0.0;
+  double top = 0.0;
+  double kinetic_energy = 0.0;  // J/kg of the bodies in the hopper
+  double max_speed = 0.0;       // m/s, the fastest body in the hopper
+  bool settled = false;         // kinetic_energy <= stop.kinetic_energy (a bulk measure: one body may rattle)
+};
+
+// One row per frame: how fast the run went where, for speed estimates over a window of the run.
+struct FrameTiming {
+  double time = 0.0;          // s, simulated
+  double wall_seconds = 0.0;  // since the start of the run
+  std::int64_t steps = 0;
+  double body_steps = 0.0;
+  std::size_t bodies = 0;
+};
+
 struct RunSummary {
   std::int64_t steps = 0;
   double wall_seconds = 0.0;
@@ -25,6 +71,11 @@ struct RunSummary {
   std::uint64_t state_hash = 0;
   int frames = 0;
   HopperMass final_mass;
+  StopReason stop_reason = StopReason::kEndTime;
+  double stop_time = 0.0;            // s
+  double last_discharge_time = 0.0;  // s, the last mass record at which a body had newly been discharged
+  BedRecord bed;
+  std::vector<FrameTiming> timeline;
 };
 
 // Refuses (InputError) a directory that holds an earlier run unless overwrite is set, in which case the
@@ -32,9 +83,12 @@ struct RunSummary {
 // written.
 void prepare_output_directory(const std::filesystem::path& directory, bool overwrite);
 
-// Runs to the scene's end time. On SimulationError the frames written so far stay, run.json records the
-// failure and mass.csv the record up to it, and the error is rethrown.
+// Runs to the scene's end time or the flow stop. On SimulationError the frames written so far stay,
+// run.json records the failure and mass.csv the record up to it, and the error is rethrown.
 RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log);
+
+// The bed record of the solver's current state.
+BedRecord measure_bed(const Solver& solver);
 
 std::string hash_hex(std::uint64_t hash);
 

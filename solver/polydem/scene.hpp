@@ -107,6 +107,19 @@ struct HopperProbe {
   double gate_open_end = 0.0;    // s: time at which the orifice is fully open (for postproc windows)
 };
 
+// When the run driver may end a run before the end time (run.hpp): the hopper is empty, or the flow has
+// stopped, meaning no body has been discharged for `idle_time`, the kinetic energy of the bodies per
+// kilogram in the hopper is at most `kinetic_energy` and no body in the hopper is faster than
+// `max_speed`. Never before the orifice is fully open plus `margin`, so the start of the discharge is
+// always seen.
+struct StopCriterion {
+  bool enabled = false;
+  double idle_time = 1.0;        // s
+  double kinetic_energy = 1e-6;  // J/kg (translation and rotation)
+  double max_speed = 1e-3;       // m/s
+  double margin = 0.5;           // s after the orifice is fully open
+};
+
 struct OutputSettings {
   double frame_interval = 0.05;  // s between VTU frames
   double mass_interval = 1e-3;   // s between mass.csv rows
@@ -130,6 +143,7 @@ struct Scene {
   // s: every batch must have entered by then (the gate starts to open), else the run stops with an error.
   double insertion_deadline = std::numeric_limits<double>::infinity();
   HopperProbe probe;
+  StopCriterion stop;
   OutputSettings output;
   std::uint64_t seed = 1;
   // Every scene key with its resolved value, in file order, for run.json.

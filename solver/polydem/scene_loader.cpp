@@ -243,6 +243,29 @@ const std::vector<KeySpec>& key_specs() {
        0,
        kInf,
        true},
+      {{"stop.enabled", "false", "",
+        "end the run before time.end_time once the hopper is empty or the flow has stopped (stop.idle_time, "
+        "stop.kinetic_energy and stop.max_speed all met), never before hopper.gate_open_end + stop.margin"},
+       KeyType::kBool},
+      {{"stop.idle_time", "1.0", "s",
+        "the flow has stopped when no body has been discharged for this long, > 0"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"stop.kinetic_energy", "1e-6", "J/kg",
+        "... and the kinetic energy of all bodies per kg of mass in the hopper is at most this, >= 0"},
+       KeyType::kReal,
+       0,
+       kInf},
+      {{"stop.max_speed", "1e-3", "m/s", "... and no body in the hopper is faster than this, >= 0"},
+       KeyType::kReal,
+       0,
+       kInf},
+      {{"stop.margin", "0.5", "s", "the earliest stop is this long after hopper.gate_open_end, >= 0"},
+       KeyType::kReal,
+       0,
+       kInf},
       {{"output.frame_interval", "0.05", "s", "time between VTU frames, >= time.dt"},
        KeyType::kReal,
        0,
@@ -678,6 +701,11 @@ Scene build_scene(const Values& v, const std::string& label) {
   scene.probe.floor_z = geo.floor_z;
   scene.probe.gate_open_start = d.gate_open_start;
   scene.probe.gate_open_end = d.gate_open_end;
+  scene.stop.enabled = v.boolean("stop.enabled");
+  scene.stop.idle_time = v.real("stop.idle_time");
+  scene.stop.kinetic_energy = v.real("stop.kinetic_energy");
+  scene.stop.max_speed = v.real("stop.max_speed");
+  scene.stop.margin = v.real("stop.margin");
   const double sink_depth = v.real("sink.depth");
   if (sink_depth <= shape_t.bounding_radius + d.gate_gap)
     v.fail("sink.depth", "must exceed the body radius plus the gate gap (" +

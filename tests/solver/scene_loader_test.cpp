@@ -280,6 +280,7 @@ TEST(SceneLoader, IncludedValuesAreReplacedByTheIncludingFile) {
   const Scene d5 = load_scene(std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design5.cfg", {"fill.mass=1"});
   EXPECT_EQ(d2.probe.gate_open_start, 1.0);  // from hoehner2012.cfg
   EXPECT_EQ(d2.end_time, 20.0);
+  EXPECT_TRUE(d2.stop.enabled);
   ASSERT_EQ(d2.input_files.size(), 2u);
   EXPECT_NE(d2.input_files[1].find("hoehner2012.cfg"), std::string::npos);
   // The design file's own keys: the orifice (one key for both sides) and the angle.
@@ -391,6 +392,20 @@ TEST(SceneLoader, InputHashFollowsTheValuesAndTheShapeFiles) {
   const std::uint64_t before = load_scene(plain, shape).input_hash;
   dir.write("m/cube.obj", cube + "# edited\n");
   EXPECT_NE(load_scene(plain, shape).input_hash, before);
+}
+
+TEST(SceneLoader, StopKeys) {
+  const Scene s = test::design1(
+      {"stop.idle_time=0.5", "stop.kinetic_energy=2e-6", "stop.max_speed=0.002", "stop.margin=0.25"});
+  EXPECT_TRUE(s.stop.enabled);
+  EXPECT_EQ(s.stop.idle_time, 0.5);
+  EXPECT_EQ(s.stop.kinetic_energy, 2e-6);
+  EXPECT_EQ(s.stop.max_speed, 0.002);
+  EXPECT_EQ(s.stop.margin, 0.25);
+  EXPECT_NE(error_of(base_text(), {"stop.idle_time=0"}).find("stop.idle_time: value 0 out of range"),
+            std::string::npos);
+  EXPECT_NE(error_of(base_text(), {"stop.enabled=sometimes"}).find("expected true or false"),
+            std::string::npos);
 }
 
 TEST(SceneLoader, FillNoteGivesTheBodyCountAndTheBedDepth) {
