@@ -255,6 +255,24 @@ void write_linear_discharge_run(const std::filesystem::path& run_dir, const Line
   write_mass_csv(run_dir, rows);
 }
 
+void write_run_json(const std::filesystem::path& run_dir, const SyntheticRunJson& run) {
+  std::filesystem::create_directories(run_dir);
+  std::ostringstream j;
+  j << std::setprecision(17) << "{\n  \"run_json_version\": 2,\n  \"polydem_version\": \"0.1.0\",\n"
+    << "  \"status\": \"" << run.status << "\",\n"
+    << "  \"provenance\": {\"input_hash\": \"0123456789abcdef\", \"binary_hash\": \"" << run.binary_hash
+    << "\"},\n  \"threads\": 1,\n  \"simulated_time_s\": " << run.simulated_time << ",\n"
+    << "  \"wall_seconds\": " << run.wall_seconds << ",\n  \"initial_mass_kg\": " << run.initial_mass
+    << ",\n  \"stop\": {\"enabled\": true";
+  if (run.status != "running")
+    j << ", \"reason\": \"" << run.stop_reason << "\", \"time_s\": " << run.simulated_time;
+  j << "},\n  \"scene\": {\"time.end_time\": " << run.end_time << ", \"hopper.design\": " << run.design
+    << ", \"particles.shape\": \"" << run.shape << "\", \"polyhedra.contact_points\": \""
+    << run.contact_points << "\", \"hopper.gate_open_start\": " << run.gate_open_start
+    << ", \"hopper.gate_open_end\": " << run.gate_open_end << "}\n}\n";
+  write_text(run_dir / contract::kRunJsonName, j.str());
+}
+
 std::string read_text(const std::filesystem::path& file) {
   std::ifstream stream(file);
   std::ostringstream text;

@@ -87,6 +87,23 @@ struct LinearDischarge {
 // Frames, walls, run.pvd and a mass.csv with a row at every frame time and one halfway between frames.
 void write_linear_discharge_run(const std::filesystem::path& run_dir, const LinearDischarge& run);
 
+// RUN_DIR/run.json as polydem-solve writes it (run_json_version 2), with the fields postproc reads.
+struct SyntheticRunJson {
+  std::string status = "finished";
+  std::string stop_reason = "end_time";
+  double simulated_time = 2.0;  // s
+  double end_time = 2.0;        // s
+  int design = 1;
+  std::string shape = "sphere";
+  std::string contact_points = "2";
+  double gate_open_start = 0.1;  // s
+  double gate_open_end = 0.2;    // s
+  double initial_mass = 10.0;    // kg
+  std::string binary_hash = "00000000000000aa";
+  double wall_seconds = 12.5;
+};
+void write_run_json(const std::filesystem::path& run_dir, const SyntheticRunJson& run);
+
 std::string read_text(const std::filesystem::path& file);
 void write_text(const std::filesystem::path& file, const std::string& text);
 
