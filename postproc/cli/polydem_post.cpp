@@ -1,14 +1,24 @@
-// polydem-post: post-processing of polydem run directories, one subcommand per analysis.
+// polydem-post: post-processing of polydem run directories and study results trees, one subcommand per
+// analysis.
 //
-// Each command is a function taking its own arguments; adding one (tables 4-6, flow zones) means
-// adding a row to kCommands. Exit codes are the same for every command, so scripts can tell a broken
-// run directory (2) from a result that failed its own check (3).
+// Each command is a function taking its own arguments; adding one means adding a row to kCommands. Exit
+// codes are the same for every command and for polydem-solve, so scripts can tell bad input (2) from a
+// result that failed its own check (3) and from a bug (70).
+#include <unistd.h>
+
+#include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <map>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,7 +32,10 @@
 #include "polydem_post/errors.hpp"
 #include "polydem_post/hopper_mass.hpp"
 #include "polydem_post/mass_csv.hpp"
+#include "polydem_post/mass_plot.hpp"
 #include "polydem_post/number_text.hpp"
+#include "polydem_post/study_results.hpp"
+#include "polydem_post/study_tables.hpp"
 
 namespace po = boost::program_options;
 
@@ -32,14 +45,15 @@ namespace {
 
 enum class ExitCode : int {
   kOk = 0,
-  kUsage = 1,         // bad options, or a request the data cannot answer
-  kBadInput = 2,      // missing or corrupt file in the run directory
+  kBadInput = 2,      // bad usage, a missing or corrupt file, a request the data cannot answer
   kDisagreement = 3,  // the analysis ran, but its cross-check failed
+  kInternal = 70,     // a bug in polydem-post
 };
 
 constexpr std::string_view kExitCodesHelp =
-    "Exit status: 0 success; 1 bad usage or a request the run cannot answer; 2 missing or corrupt\n"
-    "input file (the message names it); 3 the frames and mass.csv disagree beyond --tolerance.\n";
+    "Exit status: 0 success; 2 bad usage, a missing or corrupt input file, or a request the data\n"
+    "cannot answer (the message names the file, run or option); 3 the frames and mass.csv disagree\n"
+    "beyond --tolerance; 70 internal error (a bug in polydem-post; please report it).\n";
 
 struct Command {
   std::string_view name;
@@ -137,17 +151,237 @@ ExitCode run_discharge(const std::vector<std::string>& args) {
   return ExitCode::kOk;
 }
 
+// Parses `args` with one positional RESULTS_DIR; returns false after printing the help.
+bool parse_study_options(const std::string& command, po::options_description& visible,
+                         const std::vector<std::string>& args, po::variables_map& vm,
+                         std::string_view example) {
+  po::options_description hidden;
+  hidden.add_options()("results-dir", po::value<std::string>());
+  po::options_description all;
+  all.add(visible).add(hidden);
+  po::positional_options_description positional;
+  positional.add("results-dir", 1);
+  try {
+    po::store(po::command_line_parser(args).options(all).positional(positional).run(), vm);
+    po::notify(vm);
+  } catch (const po::error& error) {
+    throw RequestError(std::string(error.what()) + " (see polydem-post " + command + " --help)");
+  }
+  if (vm.count("help") != 0) {
+    std::cout << visible << "\nExample:\n  " << example << "\n\n" << kExitCodesHelp;
+    return false;
+  }
+  if (vm.count("results-dir") == 0)
+    throw RequestError("missing RESULTS_DIR (see polydem-post " + command + " --help)");
+  return true;
+}
+
+// Writes `text` to dir/name through a temporary file, so a reader never sees half a file.
+void write_output_file(const std::filesystem::path& dir, const std::string& name, const std::string& text) {
+  const std::filesystem::path file = dir / name, partial = dir / (name + ".tmp");
+  {
+    std::ofstream out(partial);
+    out << text;
+    out.flush();
+    if (!out) throw RequestError(partial.string() + ": cannot be written");
+  }
+  std::filesystem::rename(partial, file);
+}
+
+// Every problem on its own line; the exit code says whether any is an input problem.
+ExitCode report_problems(const std::string& command, const StudyTables& tables) {
+  for (const std::string& p : tables.input_problems)
+    std::cerr << "polydem-post " << command << ": " << p << '\n';
+  for (const std::string& p : tables.disagreements)
+    std::cerr << "polydem-post " << command << ": " << p << '\n';
+  if (!tables.input_problems.empty()) return ExitCode::kBadInput;
+  return tables.disagreements.empty() ? ExitCode::kOk : ExitCode::kDisagreement;
+}
+
+void add_table_options(po::options_description_easy_init option, const TableOptions& d) {
+  option("tolerance", po::value<double>()->default_value(d.tolerance, "1e-9")->value_name("KG"),
+         "largest accepted |frame mass - mass.csv mass| of any run, kg");
+  option("window-offset", po::value<double>()->default_value(d.window_offset)->value_name("S"),
+         "every rate window starts this long after the orifice is fully open, s");
+  option("window-length", po::value<double>()->default_value(d.window_length)->value_name("S"),
+         "rate window, s: designs 3, 4 and 6, and polyhedra in design 5 (paper 5.4: 2 s; 5.3: 'the first few "
+         "seconds')");
+  option("short-window-length", po::value<double>()->default_value(d.short_window_length)->value_name("S"),
+         "rate window of spheres and clusters in design 5, s (paper 5.4: 1 s)");
+  option(
+      "horizon", po::value<double>()->default_value(d.horizon)->value_name("S"),
+      "time of Table 4's residual mass, s (paper 5.2: 20 s); a run that stopped earlier on its flow stop or "
+      "an empty hopper gives its residual there");
+  option("allow-mixed-binaries", "accept runs made by different polydem-solve binaries");
+}
+
+TableOptions table_options(const po::variables_map& vm) {
+  TableOptions o;
+  o.tolerance = vm["tolerance"].as<double>();
+  o.window_offset = vm["window-offset"].as<double>();
+  o.window_length = vm["window-length"].as<double>();
+  o.short_window_length = vm["short-window-length"].as<double>();
+  o.horizon = vm["horizon"].as<double>();
+  o.allow_mixed_binaries = vm.count("allow-mixed-binaries") != 0;
+  return o;
+}
+
+ExitCode run_tables(const std::vector<std::string>& args) {
+  po::options_description visible(
+      "Usage: polydem-post tables RESULTS_DIR [options]\n"
+      "\n"
+      "Tables 4, 5 and 6 of Hoehner et al. (2012) from a study results tree: RESULTS_DIR/<run>/ is one\n"
+      "polydem-solve run directory per (design, shape, variant), identified by its run.json. Table 4:\n"
+      "residual mass in % of the initial fill (designs 1-2) at --horizon, or at a flow stop or empty\n"
+      "hopper before it. Tables 5 and 6: deviation in % of each shape's mass-flow rate from the sphere\n"
+      "run of the same design (designs 3-4 and 5-6); a rate is minus the least-squares slope of the\n"
+      "frames' mass in the hopper over its window, given with the fit's r^2. Every run's frames are\n"
+      "checked against its mass.csv. Prints the tables as Markdown; --out also writes tables.md,\n"
+      "table4.csv, table5.csv, table6.csv and runs.csv (one row per run). Nothing is written when a\n"
+      "run is missing something: every problem is listed, naming the run.\n"
+      "\n"
+      "Options");
+  auto option = visible.add_options();
+  option("help,h", "show this help");
+  option("out", po::value<std::string>()->value_name("DIR"),
+         "also write the tables as Markdown and CSV into DIR");
+  add_table_options(option, TableOptions{});
+  po::variables_map vm;
+  if (!parse_study_options("tables", visible, args, vm,
+                           "polydem-post tables study/results/full --out study/results"))
+    return ExitCode::kOk;
+  const TableOptions options = table_options(vm);
+  const StudyResults results = find_study_runs(vm["results-dir"].as<std::string>());
+  const StudyTables tables = analyse_study(results, options);
+  const ExitCode code = report_problems("tables", tables);
+  if (code == ExitCode::kBadInput) return code;
+  const std::string markdown = tables_markdown(tables, options);
+  std::cout << markdown;
+  if (vm.count("out") != 0 && code == ExitCode::kOk) {
+    const std::filesystem::path out = vm["out"].as<std::string>();
+    std::filesystem::create_directories(out);
+    write_output_file(out, "tables.md", markdown);
+    for (const TextFile& file : tables_csv(tables)) write_output_file(out, file.name, file.text);
+  }
+  return code;
+}
+
+// True when `program` is an executable file in one of the PATH directories.
+bool on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(path != nullptr ? path : "");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    if (!dir.empty() && ::access((std::filesystem::path(dir) / program).c_str(), X_OK) == 0) return true;
+  }
+  return false;
+}
+
+// Debian's VTK renders into an X window (its off-screen mode needs one too). Under xvfb-run the window
+// lives on a virtual screen, so nothing appears on the user's display and no display is needed: run
+// this command again there, once. Without xvfb-run, draw on DISPLAY if there is one.
+void rerun_under_xvfb(const std::vector<std::string>& args) {
+  if (std::getenv("POLYDEM_POST_UNDER_XVFB") != nullptr) return;
+  const char* display = std::getenv("DISPLAY");
+  if (!on_path("xvfb-run")) {
+    if (display != nullptr && *display != '\0') return;
+    throw RequestError(
+        "plot renders through X: DISPLAY is not set and xvfb-run is not installed; install xvfb "
+        "(apt-get install xvfb) or run under an X server");
+  }
+  // The path of this executable itself: /proc/self/exe would name xvfb-run's shell once it runs.
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+  std::vector<std::string> words = {"xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", self, "plot"};
+  words.insert(words.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  ::setenv("POLYDEM_POST_UNDER_XVFB", "1", 1);
+  std::cout.flush();
+  std::cerr.flush();
+  ::execvp("xvfb-run", argv.data());
+  throw RequestError(std::string("cannot start xvfb-run: ") + std::strerror(errno));
+}
+
+ExitCode run_plot(const std::vector<std::string>& args) {
+  po::options_description visible(
+      "Usage: polydem-post plot RESULTS_DIR [options]\n"
+      "\n"
+      "Mass in the hopper against time from every run's frames, as PNG charts drawn by VTK: one per\n"
+      "design with every shape (mass_designN.png), and for design 1 also approach #1 (dashed) against\n"
+      "#2 for PS1-3 (approaches_design1.png, the paper's Fig. 8). The runs are checked as for\n"
+      "`tables`. Rendering needs X: the command reruns itself under xvfb-run (package xvfb) when it is\n"
+      "installed, else it draws on DISPLAY.\n"
+      "\n"
+      "Options");
+  auto option = visible.add_options();
+  option("help,h", "show this help");
+  option("out", po::value<std::string>()->value_name("DIR"),
+         "where the PNGs go (default: RESULTS_DIR/plots)");
+  option("width", po::value<int>()->default_value(960)->value_name("PX"), "chart width, pixels");
+  option("height", po::value<int>()->default_value(640)->value_name("PX"), "chart height, pixels");
+  add_table_options(option, TableOptions{});
+  po::variables_map vm;
+  if (!parse_study_options("plot", visible, args, vm,
+                           "polydem-post plot study/results/full --out study/results"))
+    return ExitCode::kOk;
+  const int width = vm["width"].as<int>(), height = vm["height"].as<int>();
+  if (width < 100 || height < 100 || width > 8000 || height > 8000)
+    throw RequestError("--width and --height must be 100 to 8000 pixels");
+  const TableOptions options = table_options(vm);
+  const std::filesystem::path root = vm["results-dir"].as<std::string>();
+  const StudyResults results = find_study_runs(root);
+  const StudyTables tables = analyse_study(results, options);
+  // A missing sphere run or a short window does not stop the curves; anything about a run's own data does.
+  StudyTables checked = tables;
+  std::erase_if(checked.input_problems, [](const std::string& p) {
+    return p.rfind("design ", 0) == 0 || p.find("fit window") != std::string::npos;
+  });
+  const ExitCode code = report_problems("plot", checked);
+  if (code == ExitCode::kBadInput) return code;
+  rerun_under_xvfb(args);
+  const std::filesystem::path out =
+      vm.count("out") ? std::filesystem::path(vm["out"].as<std::string>()) : root / "plots";
+  std::filesystem::create_directories(out);
+  std::map<int, std::vector<MassCurve>> by_design;
+  std::vector<MassCurve> approaches;
+  for (const RunResult& r : tables.runs) {
+    const HopperSeries series = read_hopper_series(r.run->dir);
+    MassCurve curve{r.run->label(), series.time, series.mass_in_hopper, r.run->shape_rank(),
+                    r.run->approach_one};
+    if (r.run->info.design == 1 && r.run->polyhedron) approaches.push_back(curve);
+    if (!r.run->approach_one) by_design[r.run->info.design].push_back(std::move(curve));
+  }
+  for (const auto& [design, curves] : by_design) {
+    const std::string name = "mass_design" + std::to_string(design) + ".png";
+    write_mass_chart(
+        curves, ChartSettings{"Design " + std::to_string(design) + ": mass in the hopper", width, height},
+        out / name);
+    std::cout << (out / name).string() << '\n';
+  }
+  if (std::any_of(approaches.begin(), approaches.end(), [](const MassCurve& c) { return c.dashed; })) {
+    write_mass_chart(approaches,
+                     ChartSettings{"Design 1: contact points, approach #1 (dashed) and #2", width, height},
+                     out / "approaches_design1.png");
+    std::cout << (out / "approaches_design1.png").string() << '\n';
+  }
+  return code;
+}
+
 constexpr std::array kCommands = {
     Command{"discharge",
             "mass in the hopper over time, discharge rate, residual mass; checked against mass.csv",
             run_discharge},
+    Command{"tables", "Tables 4, 5 and 6 of Hoehner et al. (2012) from a study results tree", run_tables},
+    Command{"plot", "mass in the hopper against time, one PNG chart per design, from a results tree",
+            run_plot},
 };
 
 void print_general_help(std::ostream& out) {
-  out << "Usage: polydem-post COMMAND RUN_DIR [options]\n"
+  out << "Usage: polydem-post COMMAND RUN_DIR|RESULTS_DIR [options]\n"
          "       polydem-post COMMAND --help\n"
          "\n"
-         "Post-processing of a polydem run directory (run.pvd, particles_NNNNNN.vtu, mass.csv).\n"
+         "Post-processing of a polydem run directory (run.pvd, particles_NNNNNN.vtu, mass.csv, run.json)\n"
+         "or of a study results tree (one run directory per design, shape and variant).\n"
          "\n"
          "Commands:\n";
   for (const Command& command : kCommands) {
@@ -160,7 +394,7 @@ int run(int argc, char** argv) {
   const std::vector<std::string> words(argv + 1, argv + argc);
   if (words.empty()) {
     print_general_help(std::cerr);
-    return static_cast<int>(ExitCode::kUsage);
+    return static_cast<int>(ExitCode::kBadInput);
   }
   const std::string& name = words.front();
   if (name == "-h" || name == "--help" || name == "help") {
@@ -177,11 +411,11 @@ int run(int argc, char** argv) {
       return static_cast<int>(ExitCode::kBadInput);
     } catch (const RequestError& error) {
       std::cerr << prefix << error.what() << '\n';
-      return static_cast<int>(ExitCode::kUsage);
+      return static_cast<int>(ExitCode::kBadInput);
     }
   }
   std::cerr << "polydem-post: unknown command '" << name << "' (see polydem-post --help)\n";
-  return static_cast<int>(ExitCode::kUsage);
+  return static_cast<int>(ExitCode::kBadInput);
 }
 
 }  // namespace
@@ -198,6 +432,6 @@ int main(int argc, char** argv) {
   } catch (const std::exception& error) {
     // Anything else is a bug in polydem-post, not in the run directory.
     std::cerr << "polydem-post: internal error: " << error.what() << '\n';
-    return 70;
+    return static_cast<int>(polydem::ExitCode::kInternal);
   }
 }

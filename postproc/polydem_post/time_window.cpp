@@ -1,5 +1,6 @@
 #include "polydem_post/time_window.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -48,16 +49,28 @@ LineFit fit_line(std::span<const double> time, std::span<const double> value, co
   const double value_mean = value_sum / static_cast<double>(samples);
   double covariance = 0.0;
   double variance = 0.0;
+  double value_variance = 0.0;
   for (std::size_t i = 0; i < time.size(); ++i) {
     if (!window.contains(time[i])) continue;
     const double dt = time[i] - time_mean;
     covariance += dt * (value[i] - value_mean);
     variance += dt * dt;
+    value_variance += (value[i] - value_mean) * (value[i] - value_mean);
   }
   if (variance == 0.0) {
     throw RequestError("the " + where + " in the fit window " + window_text(window) + " all share one time");
   }
-  return LineFit{covariance / variance, samples};
+  LineFit fit{covariance / variance, samples};
+  double residual_sum = 0.0;
+  for (std::size_t i = 0; i < time.size(); ++i) {
+    if (!window.contains(time[i])) continue;
+    const double residual = value[i] - (value_mean + fit.slope * (time[i] - time_mean));
+    residual_sum += residual * residual;
+  }
+  fit.rms_residual = std::sqrt(residual_sum / static_cast<double>(samples));
+  fit.r_squared = value_variance > 0.0 ? covariance * covariance / (variance * value_variance)
+                                       : std::numeric_limits<double>::quiet_NaN();
+  return fit;
 }
 
 }  // namespace polydem

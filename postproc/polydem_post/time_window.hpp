@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <span>
 #include <string_view>
 
@@ -30,6 +31,11 @@ struct TimeWindow {
 struct LineFit {
   double slope = 0.0;       // value unit per second
   std::size_t samples = 0;  // samples inside the window that the fit used
+  // How straight the samples are: the coefficient of determination (1 for a straight line; NaN when the
+  // values do not vary, where the line is flat and exact) and the r.m.s. distance of the samples from
+  // the line, in the value's unit.
+  double r_squared = 0.0;
+  double rms_residual = 0.0;
 };
 
 // Ordinary least-squares line through the samples (time[i], value[i]) whose time lies in the window.

@@ -5,7 +5,8 @@ include(GoogleTest)
 # Every .cpp here belongs to the one postproc suite: a new file needs no edit.
 file(GLOB POLYDEM_POST_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(polydem_post_tests ${POLYDEM_POST_TEST_SOURCES})
-target_link_libraries(polydem_post_tests PRIVATE polydem_post GTest::gtest_main)
+# VTK's PNG reader checks the charts of polydem-post plot pixel by pixel.
+target_link_libraries(polydem_post_tests PRIVATE polydem_post GTest::gtest_main VTK::IOImage)
 # The CLI tests run the real executable, so they see exit codes and messages as a user does.
 add_dependencies(polydem_post_tests polydem-post)
 target_compile_definitions(polydem_post_tests PRIVATE POLYDEM_POST_EXECUTABLE="$<TARGET_FILE:polydem-post>")

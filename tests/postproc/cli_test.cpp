@@ -118,14 +118,17 @@ TEST_F(Cli, DisagreementWithMassCsvIsExitThree) {
   EXPECT_EQ(discharge("--tolerance 0.6").exit_code, 0);
 }
 
-TEST_F(Cli, RequestsTheDataCannotAnswerAreExitOne) {
-  EXPECT_EQ(discharge("--window-length 0.07").exit_code, 1);
-  EXPECT_EQ(discharge("--residual-time 1.01").exit_code, 1);
-  EXPECT_EQ(discharge("--window-start soon").exit_code, 1);
-  EXPECT_EQ(discharge("--no-such-option").exit_code, 1);
-  EXPECT_EQ(run_cli(scratch_, "discharge").exit_code, 1);
-  EXPECT_EQ(run_cli(scratch_, "tables").exit_code, 1);
-  EXPECT_EQ(run_cli(scratch_, "").exit_code, 1);
+// Bad usage and requests the data cannot answer exit with 2, as polydem-solve's bad input does.
+TEST_F(Cli, RequestsTheDataCannotAnswerAreExitTwo) {
+  EXPECT_EQ(discharge("--window-length 0.07").exit_code, 2);
+  EXPECT_EQ(discharge("--residual-time 1.01").exit_code, 2);
+  EXPECT_EQ(discharge("--window-start soon").exit_code, 2);
+  EXPECT_EQ(discharge("--no-such-option").exit_code, 2);
+  EXPECT_EQ(run_cli(scratch_, "discharge").exit_code, 2);
+  EXPECT_EQ(run_cli(scratch_, "tables").exit_code, 2);
+  EXPECT_EQ(run_cli(scratch_, "plot").exit_code, 2);
+  EXPECT_EQ(run_cli(scratch_, "no-such-command").exit_code, 2);
+  EXPECT_EQ(run_cli(scratch_, "").exit_code, 2);
   const CliResult result = discharge("--window-length 0.07");
   EXPECT_EQ(result.err.find('\n'), result.err.size() - 1) << "one line: " << result.err;
 }
@@ -133,7 +136,8 @@ TEST_F(Cli, RequestsTheDataCannotAnswerAreExitOne) {
 TEST_F(Cli, HelpExplainsTheCommands) {
   const CliResult general = run_cli(scratch_, "--help");
   EXPECT_EQ(general.exit_code, 0);
-  EXPECT_NE(general.out.find("discharge"), std::string::npos);
+  for (const char* command : {"discharge", "tables", "plot", "70 internal error"})
+    EXPECT_NE(general.out.find(command), std::string::npos) << command;
   const CliResult discharge_help = run_cli(scratch_, "discharge --help");
   EXPECT_EQ(discharge_help.exit_code, 0);
   for (const char* option :

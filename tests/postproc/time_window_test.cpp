@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 #include "polydem_post/errors.hpp"
@@ -50,6 +51,26 @@ TEST(FitLine, NeedsThreeSamples) {
     EXPECT_NE(std::string(error.what()).find("only 2 frames"), std::string::npos) << error.what();
   }
   EXPECT_NEAR(fit_line(t, y, TimeWindow{1.0, 2.0}, "frames").slope, -1.0, 1e-12);
+}
+
+TEST(FitLine, ReportsHowStraightTheSamplesAre) {
+  const std::vector<double> t = times(5, 1.0);
+  // A straight line: r^2 = 1, no residual.
+  const LineFit line =
+      fit_line(t, std::vector<double>{9.0, 7.0, 5.0, 3.0, 1.0}, TimeWindow{0.0, 4.0}, "frames");
+  EXPECT_DOUBLE_EQ(line.r_squared, 1.0);
+  EXPECT_DOUBLE_EQ(line.rms_residual, 0.0);
+  // y = t^2 at t = 0..4: slope 4, residuals (2, -1, -2, -1, 2), r^2 = 160 / 174.
+  const LineFit parabola =
+      fit_line(t, std::vector<double>{0.0, 1.0, 4.0, 9.0, 16.0}, TimeWindow{0.0, 4.0}, "frames");
+  EXPECT_DOUBLE_EQ(parabola.slope, 4.0);
+  EXPECT_NEAR(parabola.rms_residual, std::sqrt(14.0 / 5.0), 1e-12);
+  EXPECT_NEAR(parabola.r_squared, 160.0 / 174.0, 1e-12);
+  // A constant: exact, but r^2 is undefined (0 / 0).
+  const LineFit flat = fit_line(t, std::vector<double>(5, 2.0), TimeWindow{0.0, 4.0}, "frames");
+  EXPECT_EQ(flat.slope, 0.0);
+  EXPECT_TRUE(std::isnan(flat.r_squared));
+  EXPECT_EQ(flat.rms_residual, 0.0);
 }
 
 TEST(FitLine, RejectsAWindowReachingPastTheData) {
