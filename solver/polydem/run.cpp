@@ -196,9 +196,9 @@ void write_run_json(const fs::path& dir, const Solver& solver, const RunOptions&
   j["frames"] = s.frames;
   Json timeline = Json::array();
   for (const FrameTiming& f : s.timeline)
-    timeline.push_back(Json::array({f.time, f.wall_seconds, f.steps, f.body_steps, f.bodies}));
+    timeline.push_back(Json::array({f.time, f.wall_seconds, f.cpu_seconds, f.steps, f.body_steps, f.bodies}));
   j["frame_timeline"] =
-      Json{{"columns", {"time_s", "wall_s", "steps", "body_steps", "bodies"}}, {"rows", timeline}};
+      Json{{"columns", {"time_s", "wall_s", "cpu_s", "steps", "body_steps", "bodies"}}, {"rows", timeline}};
   if (s.bed.taken) {
     j["gate_opening"] = Json{{"time_s", s.bed.time},
                              {"bodies", s.bed.bodies},
@@ -344,13 +344,17 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
   std::deque<std::pair<double, double>> idle_energy;  // (time, J/kg) over the last idle_time
 
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
+  // Processor time is what a speed figure needs on a shared machine: wall time also counts the time
+  // other processes had the cores.
+  const std::clock_t cpu_start = std::clock();
+  auto cpu = [&] { return static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC; };
   auto write_frame = [&] {
     StageTimer t(solver.profile().output);
     frames.write(solver);
     mass.save(dir);
     summary.wall_seconds = elapsed();
     summary.frames = frames.frames_written();
-    summary.timeline.push_back(FrameTiming{solver.world().time, summary.wall_seconds, summary.steps,
+    summary.timeline.push_back(FrameTiming{solver.world().time, summary.wall_seconds, cpu(), summary.steps,
                                            summary.body_steps, solver.world().body_count()});
     write_run_json(dir, solver, options, summary, provenance, stop, "running", "");
   };

@@ -59,6 +59,7 @@ struct BedRecord {
 struct FrameTiming {
   double time = 0.0;          // s, simulated
   double wall_seconds = 0.0;  // since the start of the run
+  double cpu_seconds = 0.0;   // processor time of the process since the start of the run (all threads)
   std::int64_t steps = 0;
   double body_steps = 0.0;
   std::size_t bodies = 0;
