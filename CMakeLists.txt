@@ -45,8 +45,8 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
-# VTK from ParaView's build: libvtk9-dev cannot be installed beside python3-paraview
-# (see shared/reference/toolchain.md). Only the modules we use are linked.
+# VTK from ParaView's build: on Debian 12 libvtk9-dev conflicts with python3-paraview (which the
+# pvpython pipelines need), and paraview-dev ships VTK 9.2's CMake package. Only the modules we use are linked.
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOGeometry
              PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/paraview-5.11/vtk)
 

@@ -45,11 +45,10 @@ def find_runs(results_dir, design, approach):
         if not os.path.isfile(os.path.join(run_dir, "run.json")):
             continue
         run = polydem_view.read_run_json(run_dir)
-        scene = run.get("scene", {})
-        if scene.get("hopper.design") != str(design):
+        if polydem_view.scene_text(run, "hopper.design") != str(design):
             continue
-        shape = scene.get("particles.shape", "")
-        if shape.startswith("ps") and scene.get("polyhedra.contact_points") != str(approach):
+        shape = polydem_view.scene_text(run, "particles.shape")
+        if shape.startswith("ps") and polydem_view.scene_text(run, "polyhedra.contact_points") != str(approach):
             continue
         if shape in found:
             raise polydem_view.ViewError("%s and %s are both design %d, %s" % (found[shape], run_dir, design, shape))

@@ -105,8 +105,20 @@ def read_run_json(run_dir):
         raise ViewError("%s: not JSON (%s)" % (path, error))
 
 
+def scene_text(run, key, default=""):
+    """A scene value of run.json as text: the solver writes numbers as JSON numbers (whole ones as
+    integers) and choices as strings; files from before run_json_version hold every value as text."""
+    value = run.get("scene", {}).get(key) if run else None
+    if value is None:
+        return default
+    if isinstance(value, bool) or isinstance(value, float):
+        return json.dumps(value)
+    return str(value)
+
+
 def scene_number(run, key, default):
-    """A number from run.json's resolved scene (values are text), or default without run.json."""
+    """A number from run.json's resolved scene (a JSON number, or text in older files), or default
+    without run.json."""
     if run is None:
         return default
     text = run.get("scene", {}).get(key)
@@ -143,10 +155,9 @@ class Run:
         self.parts = read_collection(self.pvd)
         self.times = [time for time, _ in self.parts[PARTICLES_PART]]
         self.json = read_run_json(self.dir)
-        scene = self.json.get("scene", {}) if self.json else {}
-        self.shape = scene.get("particles.shape", "")
-        self.design = scene.get("hopper.design", "")
-        self.contact_points = scene.get("polyhedra.contact_points", "")
+        self.shape = scene_text(self.json, "particles.shape")
+        self.design = scene_text(self.json, "hopper.design")
+        self.contact_points = scene_text(self.json, "polyhedra.contact_points")
         first_file = self.parts[PARTICLES_PART][0][1]
         self.gate_open_end = frame_field(first_file, "gate_open_end_time")
         self.floor_z = frame_field(first_file, "probe_floor_z")

@@ -2,14 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <numbers>
 
-#include <nlohmann/json.hpp>
-
-#include "polydem/output_contract.hpp"
 #include "polydem_post/errors.hpp"
-#include "polydem_post/number_text.hpp"
+#include "polydem_post/run_info.hpp"
 
 namespace polydem {
 
@@ -25,30 +21,19 @@ double half_extent_at(double z, double orifice_half, double box_half, double alp
   return std::min(box_half, orifice_half + z / tan_deg(alpha_deg));
 }
 
-const nlohmann::json& scene_value(const std::filesystem::path& file, const nlohmann::json& scene,
-                                  const std::string& key) {
-  const auto found = scene.find(key);
-  if (found == scene.end()) throw InputError(file, "scene has no key '" + key + "'");
-  if (!found->is_string()) throw InputError(file, "scene key '" + key + "' is not a string");
-  return *found;
+// A scene value that must be a small whole number (design, contact-point approach).
+int scene_integer(const RunInfo& run, const std::string& key) {
+  const double value = run.scene_number(key);
+  if (!(value >= 0.0 && value <= 1000000.0) || value != std::floor(value)) {
+    throw InputError(run.file, "scene key '" + key + "' is not a small whole number");
+  }
+  return static_cast<int>(value);
 }
 
-double scene_number(const std::filesystem::path& file, const nlohmann::json& scene, const std::string& key) {
-  const std::string text = scene_value(file, scene, key).get<std::string>();
-  const auto value = parse_double(text);
-  if (!value || !std::isfinite(*value)) {
-    throw InputError(file, "scene key '" + key + "' is '" + text + "', expected a number");
-  }
-  return *value;
-}
-
-int scene_integer(const std::filesystem::path& file, const nlohmann::json& scene, const std::string& key) {
-  const std::string text = scene_value(file, scene, key).get<std::string>();
-  const auto value = parse_int64(text);
-  if (!value || *value < 0 || *value > 1000000) {
-    throw InputError(file, "scene key '" + key + "' is '" + text + "', expected a small whole number");
-  }
-  return static_cast<int>(*value);
+double finite_scene_number(const RunInfo& run, const std::string& key) {
+  const double value = run.scene_number(key);
+  if (!std::isfinite(value)) throw InputError(run.file, "scene key '" + key + "' is not a finite number");
+  return value;
 }
 
 }  // namespace
@@ -71,32 +56,22 @@ bool ZoneRunInfo::polyhedral() const {
 }
 
 ZoneRunInfo read_zone_run_info(const std::filesystem::path& run_dir) {
+  const RunInfo run = read_run_info(run_dir);
   ZoneRunInfo info;
-  info.run_json = run_dir / contract::kRunJsonName;
+  info.run_json = run.file;
   const std::filesystem::path& file = info.run_json;
-  if (!std::filesystem::is_regular_file(file)) {
-    throw InputError(file, "missing; a run directory holds the run.json the solver writes");
-  }
-  std::ifstream stream(file);
-  const nlohmann::json json = nlohmann::json::parse(stream, nullptr, /*allow_exceptions=*/false);
-  if (json.is_discarded() || !json.is_object()) throw InputError(file, "is not a JSON object");
-  const auto status = json.find("status");
-  if (status == json.end() || !status->is_string()) throw InputError(file, "has no \"status\" string");
-  info.status = status->get<std::string>();
-  const auto scene = json.find("scene");
-  if (scene == json.end() || !scene->is_object()) throw InputError(file, "has no \"scene\" object");
-
-  info.design = scene_integer(file, *scene, "hopper.design");
-  info.shape = scene_value(file, *scene, "particles.shape").get<std::string>();
-  info.contact_points = scene_integer(file, *scene, "polyhedra.contact_points");
-  info.gate_open_end = scene_number(file, *scene, "hopper.gate_open_end");
+  info.status = run.status;
+  info.design = scene_integer(run, "hopper.design");
+  info.shape = run.scene_text("particles.shape");
+  info.contact_points = scene_integer(run, "polyhedra.contact_points");
+  info.gate_open_end = finite_scene_number(run, "hopper.gate_open_end");
   ZoneHopper& hopper = info.hopper;
-  hopper.width = scene_number(file, *scene, "hopper.width");
-  hopper.depth = scene_number(file, *scene, "hopper.depth");
-  hopper.height = scene_number(file, *scene, "hopper.height");
-  hopper.hopper_angle_deg = scene_number(file, *scene, "hopper.hopper_angle_deg");
-  hopper.orifice_width = scene_number(file, *scene, "hopper.orifice_width");
-  hopper.orifice_depth = scene_number(file, *scene, "hopper.orifice_depth");
+  hopper.width = finite_scene_number(run, "hopper.width");
+  hopper.depth = finite_scene_number(run, "hopper.depth");
+  hopper.height = finite_scene_number(run, "hopper.height");
+  hopper.hopper_angle_deg = finite_scene_number(run, "hopper.hopper_angle_deg");
+  hopper.orifice_width = finite_scene_number(run, "hopper.orifice_width");
+  hopper.orifice_depth = finite_scene_number(run, "hopper.orifice_depth");
   if (!(hopper.width > 0.0 && hopper.depth > 0.0 && hopper.height > 0.0 && hopper.orifice_width > 0.0 &&
         hopper.orifice_depth > 0.0 && hopper.orifice_width < hopper.width &&
         hopper.orifice_depth < hopper.depth && hopper.hopper_angle_deg >= 0.0 &&

@@ -1,8 +1,7 @@
 // What the zones analysis needs from a run's run.json: whether the run finished, which study cell it is
-// (design, shape, contact-point approach) and the hopper's geometry. The solver writes the resolved scene
-// as text values under "scene" (the keys of hoppers/README.md), so every number here is parsed from that
-// text, strictly: a missing key or a value that is not a whole number token is an error naming run.json
-// and the key. This is the smallest reader the zones command needs, not a general run.json model.
+// (design, shape, contact-point approach) and the hopper's geometry, read through read_run_info
+// (run_info.hpp), which takes the scene values as JSON numbers or, from older files, as text. A missing
+// key or a value of the wrong kind is an error naming run.json and the key.
 #pragma once
 
 #include <filesystem>

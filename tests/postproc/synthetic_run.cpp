@@ -205,7 +205,9 @@ MassCsvRow expected_row(const SyntheticFrame& frame, const SyntheticRunSettings&
     row.mass_in_hopper += body.mass;
     ++row.bodies_in_hopper;
   }
-  row.discharged_mass = settings.initial_mass - row.mass_in_hopper;
+  // The solver books masses in whole nanograms, so its discharged mass is never below zero; this sum of
+  // doubles can exceed the initial mass by a rounding error, which the mass.csv reader rightly refuses.
+  row.discharged_mass = std::max(0.0, settings.initial_mass - row.mass_in_hopper);
   return row;
 }
 
@@ -249,7 +251,7 @@ void write_linear_discharge_run(const std::filesystem::path& run_dir, const Line
     MassCsvRow middle = row;
     middle.time = 0.5 * (row.time + next.time);
     middle.mass_in_hopper = 0.5 * (row.mass_in_hopper + next.mass_in_hopper);
-    middle.discharged_mass = filled.settings.initial_mass - middle.mass_in_hopper;
+    middle.discharged_mass = std::max(0.0, filled.settings.initial_mass - middle.mass_in_hopper);
     rows.push_back(middle);
   }
   write_mass_csv(run_dir, rows);

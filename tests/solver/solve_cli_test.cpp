@@ -121,13 +121,13 @@ TEST_F(SolveCli, MoreThreadsThanCoresRecordsTheCoresUsed) {
 }
 
 // --end-time 1e-7 used to reach the loader as "0.000000" (std::to_string) and be refused as "value 0";
-// option values now reach the scene exactly.
+// option values now reach the scene exactly (run.json holds them as JSON numbers that round-trip).
 TEST_F(SolveCli, TimeOptionsReachTheSceneExactly) {
   SolveResult result =
       solve(kDesign1 + " --set fill.mass=0.1 --end-time 1e-7 --quiet --out " + run_dir().string());
   EXPECT_EQ(result.exit_code, 0) << result.err;
   EXPECT_EQ(result.err.find("value 0"), std::string::npos) << result.err;
-  EXPECT_EQ(json_value(read_text(run_dir() / "run.json"), "time.end_time"), "\"1e-07\"");
+  EXPECT_EQ(json_value(read_text(run_dir() / "run.json"), "time.end_time"), "1e-07");
 
   result = solve(kDesign1 +
                  " --set fill.mass=0.1 --end-time 0.00123456789012345 --frame-interval "
@@ -135,8 +135,8 @@ TEST_F(SolveCli, TimeOptionsReachTheSceneExactly) {
                  run_dir().string());
   ASSERT_EQ(result.exit_code, 0) << result.err;
   const std::string json = read_text(run_dir() / "run.json");
-  EXPECT_EQ(json_value(json, "time.end_time"), "\"0.00123456789012345\"");
-  EXPECT_EQ(json_value(json, "output.frame_interval"), "\"0.000987654321098765\"");
+  EXPECT_EQ(json_value(json, "time.end_time"), "0.00123456789012345");
+  EXPECT_EQ(json_value(json, "output.frame_interval"), "0.000987654321098765");
 }
 
 TEST_F(SolveCli, BadInputIsExitTwoWithOneMessage) {
