@@ -14,6 +14,7 @@
 #include <iomanip>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <unistd.h>
@@ -379,13 +380,35 @@ class ZonesRunDir : public ::testing::Test {
     }
     pvd << "</Collection>\n</VTKFile>\n";
     std::ofstream(dir_ / "run.pvd") << pvd.str();
-    std::ofstream(dir_ / "run.json")
-        << "{\"status\": \"finished\", \"scene\": {\"hopper.design\": \"1\", \"particles.shape\": \"cls1\", "
-           "\"polyhedra.contact_points\": \"2\", \"hopper.gate_open_end\": \""
-        << exact(json_gate_open_end)
-        << "\", \"hopper.width\": \"0.4\", \"hopper.depth\": \"0.2\", \"hopper.height\": \"1.0\", "
-           "\"hopper.hopper_angle_deg\": \"0\", \"hopper.orifice_width\": \"0.15\", "
-           "\"hopper.orifice_depth\": \"0.15\"}}\n";
+    write_run_json(json_gate_open_end, "");
+  }
+
+  // A finished run's run.json in the solver's format before run_json_version (every scene value as
+  // text), without the scene key `omit` when it is not empty.
+  void write_run_json(double json_gate_open_end, const std::string& omit) const {
+    const std::vector<std::pair<std::string, std::string>> scene = {
+        {"hopper.design", "1"},
+        {"particles.shape", "cls1"},
+        {"polyhedra.contact_points", "2"},
+        {"time.end_time", "2.2"},
+        {"hopper.gate_open_start", "0.5"},
+        {"hopper.gate_open_end", exact(json_gate_open_end)},
+        {"hopper.width", "0.4"},
+        {"hopper.depth", "0.2"},
+        {"hopper.height", "1.0"},
+        {"hopper.hopper_angle_deg", "0"},
+        {"hopper.orifice_width", "0.15"},
+        {"hopper.orifice_depth", "0.15"}};
+    std::ostringstream json;
+    json << "{\"status\": \"finished\", \"simulated_time_s\": 2.2, \"initial_mass_kg\": 1.0, \"scene\": {";
+    const char* separator = "";
+    for (const auto& [key, value] : scene) {
+      if (key == omit) continue;
+      json << separator << '"' << key << "\": \"" << value << '"';
+      separator = ", ";
+    }
+    json << "}}\n";
+    std::ofstream(dir_ / "run.json") << json.str();
   }
 
   // The lattice bed of lattice_frame, as disk bodies of `points` points each.
@@ -461,13 +484,12 @@ TEST_F(ZonesRunDir, WindowOutsideTheFramesNamesTheRange) {
 
 TEST_F(ZonesRunDir, RunJsonWithoutAHopperKeyIsNamed) {
   write_run(1, {}, gate_open_end_);
-  std::ofstream(dir_ / "run.json") << "{\"status\": \"finished\", \"scene\": {\"hopper.design\": \"1\"}}";
+  write_run_json(gate_open_end_, "hopper.orifice_depth");
   try {
     read_zone_run_info(dir_);
     FAIL() << "no error";
   } catch (const InputError& error) {
-    EXPECT_NE(std::string(error.what()).find("run.json: scene has no key 'particles.shape'"),
-              std::string::npos)
+    EXPECT_NE(std::string(error.what()).find("run.json: lacks 'hopper.orifice_depth'"), std::string::npos)
         << error.what();
   }
   std::ofstream(dir_ / "run.json") << "{not json";
