@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include <unistd.h>
 #include <vtkNew.h>
 #include <vtkXMLDataElement.h>
 #include <vtkXMLDataParser.h>
@@ -15,6 +18,7 @@
 #include "polydem/output_contract.hpp"
 #include "polydem_post/errors.hpp"
 #include "polydem_post/number_text.hpp"
+#include "polydem_post/run_info.hpp"
 #include "polydem_post/time_window.hpp"
 #include "polydem_post/vtk_error_capture.hpp"
 
@@ -74,10 +78,86 @@ std::optional<std::int64_t> frame_number(const std::filesystem::path& file) {
   return parse_int64(digits);
 }
 
+std::string first_line(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+// Field 22 of /proc/PID/stat (start time in clock ticks since boot), empty when there is no such process.
+std::string start_ticks(long long pid) {
+  const std::string stat = first_line("/proc/" + std::to_string(pid) + "/stat");
+  const std::size_t close = stat.rfind(')');
+  if (close == std::string::npos) return "";
+  std::istringstream fields(stat.substr(close + 1));
+  std::string field;
+  for (int k = 3; k <= 22 && fields >> field; ++k) {
+    if (k == 22) return field;
+  }
+  return "";
+}
+
+// What run.json's "process" record says about the writer of a run that says "running".
+std::string liveness(const nlohmann::json& j) {
+  const auto updated = j.find("updated_at_utc");
+  const std::string when =
+      updated != j.end() && updated->is_string() ? ", last updated " + updated->get<std::string>() : "";
+  const auto p = j.find("process");
+  if (p == j.end() || !p->is_object() || !p->contains("pid") || !(*p)["pid"].is_number_integer())
+    return "killed or still running: run.json names no process" + when;
+  const long long pid = (*p)["pid"].get<long long>();
+  const std::string host = p->value("host", "");
+  const std::string boot_id = p->value("boot_id", "");
+  const std::string ticks = p->value("start_ticks", "");
+  char here[256] = {};
+  if (gethostname(here, sizeof here - 1) != 0) here[0] = '\0';
+  const std::string who = "process " + std::to_string(pid) + " on " + (host.empty() ? "?" : host);
+  if (host != here || boot_id.empty() || boot_id != first_line("/proc/sys/kernel/random/boot_id"))
+    return who + when + ", another machine or an earlier boot: cannot tell from here whether it still runs";
+  if (!ticks.empty() && start_ticks(pid) == ticks) return who + " is still running" + when;
+  return who + " is gone: the run was killed" + when;
+}
+
+std::string unfinished_text(const RunInfo& info) {
+  if (info.finished()) return "";
+  std::string message = "the run has not finished: status '" + info.status + "'";
+  const nlohmann::json& j = info.json;
+  if (info.status == "running") {
+    message += " (" + liveness(j) + ")";
+  } else if (info.status == "interrupted") {
+    const auto i = j.find("interrupted");
+    const std::string signal = i != j.end() && i->is_object() && (*i)["signal"].is_string()
+                                   ? (*i)["signal"].get<std::string>()
+                                   : "a signal";
+    message += " (stopped by " + signal + ")";
+  } else if (const auto e = j.find("error"); e != j.end() && e->is_string()) {
+    message += " (" + e->get<std::string>() + ")";
+  }
+  return message + " at t = " + shortest_text(info.simulated_time) + " s of " + shortest_text(info.end_time) +
+         " s";
+}
+
 }  // namespace
 
-RunCollection read_run_collection(const std::filesystem::path& run_dir) {
+std::string unfinished_run_message(const std::filesystem::path& run_dir) {
+  const std::string text = unfinished_text(read_run_info(run_dir));
+  return text.empty() ? text : run_dir.string() + ": " + text;
+}
+
+RunCollection read_run_collection(const std::filesystem::path& run_dir, UnfinishedRun unfinished) {
   RunCollection collection;
+  if (std::filesystem::is_regular_file(run_dir / contract::kRunJsonName)) {
+    const RunInfo info = read_run_info(run_dir);
+    collection.status = info.status;
+    const std::string text = unfinished_text(info);
+    if (!text.empty()) collection.unfinished = run_dir.string() + ": " + text;
+    if (!text.empty() && unfinished == UnfinishedRun::kRefuse) {
+      throw InputError(
+          info.file,
+          text + "; its frames end where it stopped (pass --allow-unfinished to read them anyway)");
+    }
+  }
   collection.pvd = run_dir / contract::kPvdName;
   const std::filesystem::path& pvd = collection.pvd;
   if (!std::filesystem::is_directory(run_dir)) throw InputError(run_dir, "is not a directory");

@@ -1,9 +1,18 @@
 // The list of particle frames of a run, read from RUN_DIR/run.pvd (a ParaView collection). Only the
 // collection is read here; the frames themselves are read one at a time by read_particle_frame, so a run
 // of any length is processed in the memory of one frame.
+//
+// A run that did not finish is refused unless the caller allows it: its frames stop where it stopped,
+// so a discharge rate or a residual mass from them answers another question than the one asked. Whether
+// it finished is what RUN_DIR/run.json says (status "finished"; only the end of a run writes that). For
+// a run that says "running" the refusal tells whether its process still lives: run.json names the pid,
+// host, boot id and the process's start time, so on the same machine a killed run (pid gone, or reused
+// by another process) is told apart from one still under way. A directory with frames and no run.json
+// (not written by polydem-solve, or a hand-made collection) is read as it is.
 #pragma once
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace polydem {
@@ -13,16 +22,29 @@ struct FrameEntry {
   std::filesystem::path file;  // the particle frame, resolved against the run directory
 };
 
+enum class UnfinishedRun { kRefuse, kAllow };
+
 struct RunCollection {
   std::filesystem::path pvd;                // RUN_DIR/run.pvd
   std::vector<FrameEntry> particle_frames;  // part 0 of the collection, ascending in time
+  std::string status;                       // run.json's status; empty without run.json
+  // Empty for a finished run (or one without run.json); else what unfinished_run_message says, for a
+  // caller that allowed the run to warn with.
+  std::string unfinished;
 };
+
+// "RUN_DIR: the run has not finished: status 'running' (...) at t = ..." naming the run, its status and what
+// is known of why (the signal, the error, whether its process lives); empty when run.json says finished.
+// Throws InputError when run.json is missing or unreadable.
+std::string unfinished_run_message(const std::filesystem::path& run_dir);
 
 // Throws InputError naming run.pvd when it is missing, is not a VTK collection, has a DataSet without
 // timestep/part/file or with a timestep that is not a finite number, lists a file that does not exist or
 // lies outside the run directory (absolute, or reached through ".."), names a particle frame other than
 // particles_NNNNNN.vtu, lists no particle frames, lists two at the same time, or lists frames whose
-// numbers do not rise with their times (frames of two runs mixed).
-RunCollection read_run_collection(const std::filesystem::path& run_dir);
+// numbers do not rise with their times (frames of two runs mixed). With kRefuse, also throws InputError
+// naming run.json when the run did not finish (unfinished_run_message, and the flag that allows it).
+RunCollection read_run_collection(const std::filesystem::path& run_dir,
+                                  UnfinishedRun unfinished = UnfinishedRun::kRefuse);
 
 }  // namespace polydem

@@ -2,18 +2,27 @@
 // reports; all the work is in the library. Every failure ends in one message and an exit code of the
 // project's convention (kUsage below), so scripts and the study workflow can tell bad input from a run
 // that blew up and from a bug.
+//
+// Signals: SIGINT and SIGTERM only set a flag (all a handler may safely do); the run stops at the end of
+// the current step, writes what it owes and exits 128 + the signal number. The handler is one-shot, so a
+// second Ctrl-C kills at once, leaving what a SIGKILL leaves (solver/RUNS.md). SIGXFSZ is ignored so
+// that the file-size limit shows as a write error (EFBIG) naming the file, like a full disk.
 #include <unistd.h>
+
+#include <csignal>
 
 #include <tbb/info.h>
 
 #include <array>
 #include <boost/program_options.hpp>
 #include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <string>
 
+#include "polydem/atomic_file.hpp"
 #include "polydem/error.hpp"
 #include "polydem/run.hpp"
 #include "polydem/scene_loader.hpp"
@@ -27,6 +36,24 @@ namespace {
 constexpr int kExitInput = 2;
 constexpr int kExitSimulation = 3;
 constexpr int kExitInternal = 70;  // EX_SOFTWARE of sysexits.h
+constexpr int kExitOutput = 74;    // EX_IOERR of sysexits.h: the disk, not the input nor a bug
+
+// The one piece of global state: a signal handler can reach nothing else.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void request_stop(int signal) {
+  g_stop_signal = signal;
+}
+
+void install_signal_handlers() {
+  struct sigaction action {};
+  action.sa_handler = request_stop;
+  sigemptyset(&action.sa_mask);
+  // SA_RESTART: a write in progress when the signal arrives completes instead of failing with EINTR.
+  action.sa_flags = SA_RESTART | SA_RESETHAND;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
 
 #ifndef POLYDEM_VERSION
 #define POLYDEM_VERSION "unknown"
@@ -53,7 +80,13 @@ Exit codes:
   3   the simulation became unstable (the message names the body, the time and a smaller time step);
       the frames written so far are kept
   70  internal error: a bug in polydem, please report it with the message
+  74  an output file could not be written mid-run (disk full, file-size limit, I/O error); the message
+      names the file; the files already written stay whole, run.json says "failed" if it still fits
+  130 stopped by SIGINT, 143 by SIGTERM, at the end of a step: the frame and mass.csv rows of that
+      step are written and run.json says "interrupted" with the step and time reached
 
+When stderr is not a terminal (nohup, 2> log), a progress line is logged every --log-interval seconds.
+)
 Options)";
 
 // The shortest text that reads back to the same double, so an option's value reaches the scene
@@ -84,6 +117,8 @@ int main(int argc, char** argv) {
                                                                     "override output.frame_interval, s")(
       "overwrite", "replace an earlier run in the output directory")(
       "quiet,q", "no progress line and no summary, errors only")(
+      "log-interval", po::value<double>()->default_value(30.0),
+      "seconds of wall time between progress log lines when stderr is not a terminal; 0 = none")(
       "list-keys", "print every scene key with its default, unit and meaning")(
       "list-keys-markdown", "the same as a Markdown table");
   po::options_description hidden;
@@ -149,6 +184,15 @@ int main(int argc, char** argv) {
   options.overwrite = vm.count("overwrite") > 0;
   options.progress = !quiet && isatty(STDERR_FILENO);
   options.command_line = command_line.str();
+  const double log_interval = vm["log-interval"].as<double>();
+  if (!(log_interval >= 0.0) || !std::isfinite(log_interval)) {
+    std::cerr << "polydem-solve: --log-interval " << exact_text(log_interval)
+              << ": expected a number of seconds >= 0 (0: no log lines) (see --help)\n";
+    return kExitInput;
+  }
+  options.log_interval = quiet || options.progress ? 0.0 : log_interval;
+  options.stop_signal = &g_stop_signal;
+  std::signal(SIGXFSZ, SIG_IGN);
 
   try {
     polydem::Scene scene = polydem::load_scene(scene_path, overrides);
@@ -157,6 +201,8 @@ int main(int argc, char** argv) {
       for (const std::string& note : scene.notes) std::cerr << "polydem-solve: " << note << "\n";
     }
     polydem::Solver solver(std::move(scene), threads);
+    // From here a signal must not kill the process between two files; before, nothing is on disk.
+    install_signal_handlers();
     polydem::prepare_output_directory(options.output_directory, options.overwrite);
     if (!quiet) {
       std::cerr << "polydem-solve: " << scene_path << ": " << bodies
@@ -166,6 +212,13 @@ int main(int argc, char** argv) {
                 << " threads -> " << options.output_directory.string() << "\n";
     }
     const polydem::RunSummary s = polydem::run(solver, options, std::cerr);
+    if (s.interrupted_by != 0) {
+      std::cerr << "polydem-solve: interrupted by signal " << s.interrupted_by
+                << " at t = " << solver.world().time << " s (step " << solver.world().step << "); "
+                << s.frames << " frames and run.json (status \"interrupted\") are in "
+                << options.output_directory.string() << "\n";
+      return 128 + s.interrupted_by;
+    }
     if (!quiet) {
       const polydem::HopperMass& m = s.final_mass;
       std::cerr << "polydem-solve: " << s.steps << " steps in " << s.wall_seconds << " s ("
@@ -188,6 +241,10 @@ int main(int argc, char** argv) {
     std::cerr << "polydem-solve: simulation stopped: " << e.what() << "\n"
               << "  frames written so far are kept in " << options.output_directory.string() << "\n";
     return kExitSimulation;
+  } catch (const polydem::OutputError& e) {
+    std::cerr << "polydem-solve: error: " << e.what() << "\n"
+              << "  the files already in " << options.output_directory.string() << " are whole\n";
+    return kExitOutput;
   } catch (const std::filesystem::filesystem_error& e) {
     // The output directory cannot be made or read (permissions, a file in the way): bad --out.
     std::cerr << "polydem-solve: error: " << e.what() << "\n";

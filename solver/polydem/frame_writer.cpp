@@ -49,22 +49,26 @@ void add_field(vtkFieldData* fd, std::string_view name, double value) {
   fd->AddArray(a);
 }
 
-void write_grid(const std::filesystem::path& path, vtkUnstructuredGrid* grid) {
-  write_atomically(path, [&](const std::filesystem::path& temp) {
-    vtkNew<vtkXMLUnstructuredGridWriter> writer;
-    writer->SetFileName(temp.string().c_str());
-    writer->SetInputData(grid);
-    writer->SetDataModeToAppended();
-    writer->EncodeAppendedDataOff();
-    // LZ4: about the speed of uncompressed output at two thirds of the size (toolchain.md).
-    writer->SetCompressorTypeToLZ4();
-    if (writer->Write() != 1) throw std::runtime_error(path.string() + ": VTK writer failed");
-  });
+// Writes the grid to the staged file's temporary name. VTK's writer is told to write into memory and
+// the bytes go out through StagedFile::write_text: measured (output_test), VTK 9.2 writing to a file
+// under a file-size limit returns success and leaves a truncated file, so its own file output cannot be
+// trusted to report a full disk. A frame is at most a few MB; the copy costs nothing next to the step.
+void write_grid(const StagedFile& file, vtkUnstructuredGrid* grid) {
+  vtkNew<vtkXMLUnstructuredGridWriter> writer;
+  writer->WriteToOutputStringOn();
+  writer->SetInputData(grid);
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();
+  // LZ4: about the speed of uncompressed output at two thirds of the size.
+  writer->SetCompressorTypeToLZ4();
+  // The error code's text needs VTK's CommonMisc module, which the library does not link for one message.
+  if (writer->Write() != 1)
+    throw OutputError(file.path(), "cannot write: VTK writer failed (vtkErrorCode " +
+                                       std::to_string(writer->GetErrorCode()) + ")");
+  file.write_text(writer->GetOutputString());
 }
 
-}  // namespace
-
-void write_particles_vtu(const std::filesystem::path& path, const Solver& solver) {
+void fill_particles(vtkUnstructuredGrid* grid, const Solver& solver) {
   const World& w = solver.world();
   const std::vector<ShapeTemplate>& templates = solver.scene().templates;
   const std::size_t bodies = w.body_count();
@@ -76,7 +80,6 @@ void write_particles_vtu(const std::filesystem::path& path, const Solver& solver
     const ShapeTemplate& t = templates[w.template_index[i]];
     n += t.kind == ShapeKind::kPolyhedron ? t.polyhedron->vertices().size() : t.sphere_radii.size();
   }
-  vtkNew<vtkUnstructuredGrid> grid;
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
   points->SetNumberOfPoints(static_cast<vtkIdType>(n));
@@ -97,12 +100,19 @@ void write_particles_vtu(const std::filesystem::path& path, const Solver& solver
   auto vz = scalar_array(c::kVerticalVelocity, n);
   auto omega = vector_array(c::kAngularVelocity, n);
   auto force = vector_array(c::kForce, n);
-  // Body values per cell as well, for colouring the polyhedron solids.
+  // Body values per cell as well, for colouring the polyhedron solids and for filters (Threshold on
+  // `template`, a force histogram) that work on cells.
   vtkNew<vtkLongLongArray> cell_id;
   cell_id->SetName(std::string(c::kId).c_str());
+  vtkNew<vtkIntArray> cell_template;
+  cell_template->SetName(std::string(c::kTemplate).c_str());
+  auto cell_mass = scalar_array(c::kMass, 0);
+  auto cell_orientation = vector_array(c::kOrientation, 0);
+  cell_orientation->SetNumberOfComponents(4);
   auto cell_velocity = vector_array(c::kVelocity, 0);
   auto cell_vz = scalar_array(c::kVerticalVelocity, 0);
   auto cell_omega = vector_array(c::kAngularVelocity, 0);
+  auto cell_force = vector_array(c::kForce, 0);
   std::vector<int> cell_types;
   vtkNew<vtkCellArray> cells;
   std::vector<vtkIdType> vertex_ids, face_stream;
@@ -125,9 +135,15 @@ void write_particles_vtu(const std::filesystem::path& path, const Solver& solver
   };
   auto cell_values = [&](std::size_t i) {
     cell_id->InsertNextValue(w.id[i]);
+    cell_template->InsertNextValue(w.template_index[i]);
+    cell_mass->InsertNextValue(w.mass[i]);
+    const Quat& q = w.orientation[i];
+    const double wxyz[4] = {q.w(), q.x(), q.y(), q.z()};
+    cell_orientation->InsertNextTuple(wxyz);
     cell_velocity->InsertNextTuple(w.velocity[i].data());
     cell_vz->InsertNextValue(w.velocity[i].z());
     cell_omega->InsertNextTuple(w.angular_velocity[i].data());
+    cell_force->InsertNextTuple(w.contact_force[i].data());
   };
   for (std::size_t i = 0; i < bodies; ++i) {
     const ShapeTemplate& t = templates[w.template_index[i]];
@@ -177,9 +193,13 @@ void write_particles_vtu(const std::filesystem::path& path, const Solver& solver
   pd->SetActiveScalars(std::string(c::kRadius).c_str());
   vtkCellData* cd = grid->GetCellData();
   cd->AddArray(cell_id);
+  cd->AddArray(cell_template);
+  cd->AddArray(cell_mass);
+  cd->AddArray(cell_orientation);
   cd->AddArray(cell_velocity);
   cd->AddArray(cell_vz);
   cd->AddArray(cell_omega);
+  cd->AddArray(cell_force);
 
   vtkFieldData* fd = grid->GetFieldData();
   add_field(fd, c::kFieldTime, w.time);
@@ -188,13 +208,11 @@ void write_particles_vtu(const std::filesystem::path& path, const Solver& solver
   add_field(fd, c::kFieldInitialMass, ng_to_kg(w.initial_mass_ng));
   add_field(fd, c::kFieldDischargedMass, ng_to_kg(w.discharged_mass_ng));
   add_field(fd, c::kFieldGateOpenEnd, solver.scene().probe.gate_open_end);
-  write_grid(path, grid);
 }
 
-void write_walls_vtu(const std::filesystem::path& path, const Solver& solver) {
+void fill_walls(vtkUnstructuredGrid* grid, const Solver& solver) {
   const Scene& scene = solver.scene();
   const World& w = solver.world();
-  vtkNew<vtkUnstructuredGrid> grid;
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
   vtkNew<vtkCellArray> cells;
@@ -217,7 +235,24 @@ void write_walls_vtu(const std::filesystem::path& path, const Solver& solver) {
   grid->SetCells(VTK_TRIANGLE, cells);
   grid->GetCellData()->AddArray(wall_id);
   add_field(grid->GetFieldData(), c::kFieldTime, w.time);
-  write_grid(path, grid);
+}
+
+}  // namespace
+
+void write_particles_vtu(const std::filesystem::path& path, const Solver& solver) {
+  vtkNew<vtkUnstructuredGrid> grid;
+  fill_particles(grid, solver);
+  StagedFile file(path);
+  write_grid(file, grid);
+  file.commit();
+}
+
+void write_walls_vtu(const std::filesystem::path& path, const Solver& solver) {
+  vtkNew<vtkUnstructuredGrid> grid;
+  fill_walls(grid, solver);
+  StagedFile file(path);
+  write_grid(file, grid);
+  file.commit();
 }
 
 FrameWriter::FrameWriter(std::filesystem::path directory) : directory_(std::move(directory)) {}
@@ -228,25 +263,60 @@ std::string FrameWriter::frame_name(std::string_view prefix, int index) {
   return std::string(prefix) + buf;
 }
 
+// A frame's files are written under temporary names first (the slow part), then renamed into place, the
+// VTUs before the collections and run.pvd last: a SIGKILL while writing leaves the previous frames listed
+// and whole; one between the renames leaves at most this frame's VTUs on disk, whole but not yet listed
+// in run.pvd. Never the reverse: a listed frame that is missing would stop ParaView opening the series.
+//
+// Besides run.pvd (both parts, the file postproc reads), particles.pvd and walls.pvd list one part each:
+// opened in ParaView, a Glyph on particles.pvd draws the bodies without glyphing the wall corners, which
+// a filter on run.pvd's two unnamed blocks ("Block 0/1") does.
 void FrameWriter::write(const Solver& solver) {
   const int index = frames_written();
-  write_particles_vtu(directory_ / frame_name(c::kParticlesPrefix, index), solver);
-  write_walls_vtu(directory_ / frame_name(c::kWallsPrefix, index), solver);
-  times_.push_back(solver.world().time);
+  vtkNew<vtkUnstructuredGrid> particles_grid;
+  fill_particles(particles_grid, solver);
+  vtkNew<vtkUnstructuredGrid> walls_grid;
+  fill_walls(walls_grid, solver);
+  StagedFile particles(directory_ / frame_name(c::kParticlesPrefix, index));
+  StagedFile walls(directory_ / frame_name(c::kWallsPrefix, index));
+  write_grid(particles, particles_grid);
+  write_grid(walls, walls_grid);
 
+  std::vector<double> times = times_;
+  times.push_back(solver.world().time);
+  StagedFile run_pvd(directory_ / c::kPvdName);
+  StagedFile particles_pvd(directory_ / kParticlesPvdName);
+  StagedFile walls_pvd(directory_ / kWallsPvdName);
+  run_pvd.write_text(collection_text(times, Parts::kBoth));
+  particles_pvd.write_text(collection_text(times, Parts::kParticles));
+  walls_pvd.write_text(collection_text(times, Parts::kWalls));
+
+  particles.commit();
+  walls.commit();
+  particles_pvd.commit();
+  walls_pvd.commit();
+  run_pvd.commit();
+  times_ = std::move(times);
+}
+
+std::string FrameWriter::collection_text(const std::vector<double>& times, Parts parts) {
   std::ostringstream pvd;
   pvd.precision(17);
   pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" "
          "byte_order=\"LittleEndian\">\n"
       << "  <Collection>\n";
-  for (int k = 0; k < frames_written(); ++k) {
-    pvd << "    <DataSet timestep=\"" << times_[k] << "\" part=\"" << c::kPvdParticlesPart << "\" file=\""
-        << frame_name(c::kParticlesPrefix, k) << "\"/>\n";
-    pvd << "    <DataSet timestep=\"" << times_[k] << "\" part=\"" << c::kPvdWallsPart << "\" file=\""
-        << frame_name(c::kWallsPrefix, k) << "\"/>\n";
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const int index = static_cast<int>(k);
+    if (parts != Parts::kWalls)
+      pvd << "    <DataSet timestep=\"" << times[k] << "\" part=\"" << c::kPvdParticlesPart << "\" file=\""
+          << frame_name(c::kParticlesPrefix, index) << "\"/>\n";
+    if (parts != Parts::kParticles)
+      pvd << "    <DataSet timestep=\"" << times[k] << "\" part=\""
+          << (parts == Parts::kBoth ? c::kPvdWallsPart : c::kPvdParticlesPart) << "\" file=\""
+          << frame_name(c::kWallsPrefix, index) << "\"/>\n";
   }
   pvd << "  </Collection>\n</VTKFile>\n";
-  write_text_atomically(directory_ / c::kPvdName, pvd.str());
+  return pvd.str();
 }
 
 }  // namespace polydem

@@ -1,9 +1,11 @@
 // Writes the VTU frames and the .pvd collection that ParaView opens as a time series. Array names and
-// meanings are fixed in output_contract.hpp. Files go through write_atomically.
+// meanings are fixed in output_contract.hpp. Files are staged and renamed into place (atomic_file.hpp);
+// a failed write throws OutputError and leaves the earlier frames and run.pvd as they were.
 #pragma once
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "polydem/solver.hpp"
@@ -13,11 +15,20 @@ namespace polydem {
 class FrameWriter {
  public:
   explicit FrameWriter(std::filesystem::path directory);
-  // Writes particles_NNNNNN.vtu and walls_NNNNNN.vtu for the solver's current state and rewrites run.pvd.
+  // Writes particles_NNNNNN.vtu and walls_NNNNNN.vtu for the solver's current state and rewrites run.pvd,
+  // particles.pvd and walls.pvd.
   void write(const Solver& solver);
   int frames_written() const { return static_cast<int>(times_.size()); }
 
   static std::string frame_name(std::string_view prefix, int index);
+  enum class Parts { kBoth, kParticles, kWalls };
+  // A collection listing frames 0 .. times.size() - 1 at these times: run.pvd (kBoth: particles part 0,
+  // walls part 1), or one part alone (as part 0).
+  static std::string collection_text(const std::vector<double>& times, Parts parts);
+
+  // The one-part collections written beside run.pvd, for ParaView.
+  static constexpr std::string_view kParticlesPvdName = "particles.pvd";
+  static constexpr std::string_view kWallsPvdName = "walls.pvd";
 
  private:
   std::filesystem::path directory_;

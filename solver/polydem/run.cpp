@@ -8,6 +8,9 @@
 #include <deque>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
+
+#include <unistd.h>
 
 #include "polydem/atomic_file.hpp"
 #include "polydem/error.hpp"
@@ -32,12 +35,15 @@ using Json = nlohmann::ordered_json;
 // The version of run.json's layout; readers (postproc's run_info) check it.
 constexpr int kRunJsonVersion = 2;
 
+// A file a run writes, or the temporary of one (NAME.tmp) that a killed run left behind.
 bool is_run_file(const fs::path& p) {
+  if (p.extension() == ".tmp") return is_run_file(p.stem());
   const std::string name = p.filename().string();
   auto starts = [&](std::string_view prefix) { return name.rfind(prefix, 0) == 0; };
-  return name == contract::kPvdName || name == contract::kMassCsvName || name == contract::kRunJsonName ||
-         ((starts(contract::kParticlesPrefix) || starts(contract::kWallsPrefix)) &&
-          (p.extension() == ".vtu" || p.extension() == ".tmp"));
+  return name == contract::kPvdName || name == FrameWriter::kParticlesPvdName ||
+         name == FrameWriter::kWallsPvdName || name == contract::kMassCsvName ||
+         name == contract::kRunJsonName ||
+         ((starts(contract::kParticlesPrefix) || starts(contract::kWallsPrefix)) && p.extension() == ".vtu");
 }
 
 class MassRecord {
@@ -99,6 +105,35 @@ std::string utc_now() {
   return buf;
 }
 
+std::string first_line(const char* file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+// Who writes run.json: enough for a reader on the same machine to tell whether that process still runs.
+// A pid alone is reused; the pid with the process's start time (field 22 of /proc/PID/stat, clock ticks
+// since boot) and the boot id is not.
+Json process_json() {
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
+  std::string start_ticks;
+  const std::string stat = first_line("/proc/self/stat");
+  // The command name (field 2) is in parentheses and may hold spaces: count fields after its ')'.
+  if (const std::size_t close = stat.rfind(')'); close != std::string::npos) {
+    std::istringstream fields(stat.substr(close + 1));
+    std::string field;
+    for (int k = 3; k <= 22 && fields >> field; ++k) {
+      if (k == 22) start_ticks = field;
+    }
+  }
+  return Json{{"pid", static_cast<long long>(getpid())},
+              {"host", host},
+              {"boot_id", first_line("/proc/sys/kernel/random/boot_id")},
+              {"start_ticks", start_ticks}};
+}
+
 // A scene value typed as the key table says (numbers, integers, booleans, three-vectors); text, and values
 // such as time.dt = auto or an empty optional key, stay strings (empty: null).
 Json typed_value(const std::string& key, const std::string& text) {
@@ -149,6 +184,7 @@ Json work_json(const PolyhedronWork& work) {
 struct Provenance {
   std::string binary_hash;
   std::string started_at;
+  Json process;
 };
 
 struct StopState {
@@ -167,6 +203,14 @@ void write_run_json(const fs::path& dir, const Solver& solver, const RunOptions&
   j["polydem_version"] = POLYDEM_VERSION;
   j["status"] = status;
   if (!error.empty()) j["error"] = error;
+  j["updated_at_utc"] = utc_now();
+  j["process"] = provenance.process;
+  if (s.interrupted_by != 0) {
+    j["interrupted"] = Json{{"signal", s.interrupted_by == SIGINT    ? "SIGINT"
+                                       : s.interrupted_by == SIGTERM ? "SIGTERM"
+                                                                     : "other"},
+                            {"signal_number", s.interrupted_by}};
+  }
   j["scene_file"] = scene.source;
   j["command_line"] = options.command_line;
   j["provenance"] = Json{{"scene_files_and_meshes", scene.input_files},
@@ -281,6 +325,15 @@ void prepare_output_directory(const fs::path& directory, bool overwrite) {
     }
   }
   fs::create_directories(directory);
+  // An existing directory may still refuse new files (permissions, a read-only mount): find out now,
+  // as bad --out, rather than at the first frame.
+  const fs::path probe = directory / ".polydem-write-test";
+  try {
+    write_text_atomically(probe, "");
+  } catch (const OutputError& e) {
+    throw InputError(directory.string() + ": output directory is not writable (" + e.what() + ")");
+  }
+  fs::remove(probe);
 }
 
 const char* stop_reason_name(StopReason reason) {
@@ -291,6 +344,8 @@ const char* stop_reason_name(StopReason reason) {
       return "flow_stopped";
     case StopReason::kHopperEmpty:
       return "hopper_empty";
+    case StopReason::kInterrupted:
+      return "interrupted";
   }
   return "unknown";
 }
@@ -337,7 +392,7 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
   MassRecord mass;
   RunSummary summary;
   StopState stop;
-  const Provenance provenance{binary_hash(), utc_now()};
+  const Provenance provenance{binary_hash(), utc_now(), process_json()};
   const auto start = clock::now();
   auto last_progress = start;
   std::int64_t discharged_so_far = 0;
@@ -348,9 +403,11 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
   // other processes had the cores.
   const std::clock_t cpu_start = std::clock();
   auto cpu = [&] { return static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC; };
+  std::int64_t last_frame_step = -1;
   auto write_frame = [&] {
     StageTimer t(solver.profile().output);
     frames.write(solver);
+    last_frame_step = solver.world().step;
     mass.save(dir);
     summary.wall_seconds = elapsed();
     summary.frames = frames.frames_written();
@@ -367,6 +424,38 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
     if (mass.last_step() != solver.world().step) mass.add(solver);
     mass.save(dir);
     write_run_json(dir, solver, options, summary, provenance, stop, status, error);
+  };
+  // After a failed write the disk may be full: record the failure in run.json if it still fits (it is
+  // small and rewritten in place), else the previous run.json, "running", stays; neither says finished.
+  auto record_output_failure = [&](const OutputError& e) {
+    summary.wall_seconds = elapsed();
+    summary.frames = frames.frames_written();
+    summary.final_mass = solver.hopper_mass();
+    summary.stop_time = solver.world().time;
+    try {
+      write_run_json(dir, solver, options, summary, provenance, stop, "failed", e.what());
+    } catch (const OutputError&) {
+    }
+  };
+  auto stop_requested = [&] { return options.stop_signal != nullptr && *options.stop_signal != 0; };
+  // The log line for runs whose stderr is not a terminal, with the rate over the last interval, which
+  // follows a run whose cost per step changes (the bed emptying) better than the mean since the start.
+  auto last_log = start;
+  std::int64_t last_log_step = solver.world().step;
+  auto log_line = [&](clock::time_point now) {
+    const double seconds = std::chrono::duration<double>(now - last_log).count();
+    const double rate = static_cast<double>(solver.world().step - last_log_step) / seconds;
+    last_log = now;
+    last_log_step = solver.world().step;
+    const HopperMass m = solver.hopper_mass();
+    char line[240];
+    std::snprintf(line, sizeof line,
+                  "polydem-solve: t = %.4f / %.4f s | step %lld | %.0f steps/s | %zu bodies | in hopper "
+                  "%.3f kg | elapsed %s | ETA %s\n",
+                  solver.world().time, scene.end_time, static_cast<long long>(solver.world().step), rate,
+                  solver.world().body_count(), ng_to_kg(m.in_hopper_ng), format_duration(elapsed()).c_str(),
+                  format_duration(static_cast<double>(total_steps - solver.world().step) / rate).c_str());
+    log << line << std::flush;
   };
   // At each mass record: the discharge clock, and whether the run may end here.
   auto flow_has_stopped = [&]() -> bool {
@@ -395,11 +484,11 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
     return true;
   };
 
-  write_run_json(dir, solver, options, summary, provenance, stop, "running", "");
-  mass.add(solver);
-  write_frame();
   try {
-    while (solver.world().step < total_steps) {
+    write_run_json(dir, solver, options, summary, provenance, stop, "running", "");
+    mass.add(solver);
+    write_frame();
+    while (solver.world().step < total_steps && !stop_requested()) {
       summary.body_steps += static_cast<double>(solver.world().body_count());
       solver.step();
       ++summary.steps;
@@ -420,9 +509,9 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
       }
       if (k % frame_every == 0 || k == total_steps || stopping) write_frame();
       if (stopping) break;
-      if (options.progress && (k & 255) == 0) {
+      if ((k & 255) == 0 && (options.progress || options.log_interval > 0.0)) {
         const auto now = clock::now();
-        if (now - last_progress > std::chrono::milliseconds(500)) {
+        if (options.progress && now - last_progress > std::chrono::milliseconds(500)) {
           last_progress = now;
           const double rate = static_cast<double>(summary.steps) / elapsed();
           const HopperMass m = solver.hopper_mass();
@@ -433,16 +522,33 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
               solver.world().time, scene.end_time, rate, solver.world().body_count(),
               ng_to_kg(m.in_hopper_ng), format_duration((total_steps - k) / rate).c_str());
           log << line << std::flush;
+        } else if (!options.progress &&
+                   std::chrono::duration<double>(now - last_log).count() >= options.log_interval) {
+          log_line(now);
         }
       }
     }
+    if (options.progress) log << "\r" << std::string(110, ' ') << "\r";
+    if (stop_requested() && solver.world().step < total_steps && !stop.stopped) {
+      // Stopped at a step boundary by a signal: the frame of this state, then (in finish) the mass row
+      // and run.json. A checkpoint belongs here, after the frame and before run.json says
+      // "interrupted", so that run.json never points at a checkpoint that is not yet whole.
+      summary.interrupted_by = *options.stop_signal;
+      summary.stop_reason = StopReason::kInterrupted;
+      if (last_frame_step != solver.world().step) write_frame();
+      finish("interrupted", "");
+      return summary;
+    }
+    finish("finished", "");
   } catch (const SimulationError& e) {
     if (options.progress) log << "\n";
     finish("failed", e.what());
     throw;
+  } catch (const OutputError& e) {
+    if (options.progress) log << "\n";
+    record_output_failure(e);
+    throw;
   }
-  if (options.progress) log << "\r" << std::string(110, ' ') << "\r";
-  finish("finished", "");
   return summary;
 }
 

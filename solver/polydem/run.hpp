@@ -15,11 +15,18 @@
 // run.json (written with nlohmann::json, so doubles round-trip and NaN becomes null) also records the
 // provenance: scene file and the files it includes, a hash of the resolved scene and of the shape and
 // mesh files (Scene::input_hash), seed, binary version, git commit when the build knows it, a hash of the
-// executable, threads, wall time and status. It is rewritten at every frame with status "running", so a
-// run that was killed says it did not finish. And it records the bed when the gate starts to open: body
+// executable, threads, wall time and status. And it records the bed when the gate starts to open: body
 // count, bodies still waiting to be poured, bed height and kinetic energy.
+//
+// The run's lifecycle (solver/RUNS.md): run.json is rewritten at every frame with status "running", the
+// time of the update and the process that writes it (pid, host, boot id, the process's start time), so a
+// reader can tell a live run from a killed one: only the end of the run writes "finished", "failed" or
+// "interrupted". A stop request (the CLI's SIGINT/SIGTERM handler sets RunOptions::stop_signal) ends the
+// run at the end of the current step: the frame and mass rows it owes, run.json "interrupted" with the
+// step and time reached. A write that fails (disk full) throws OutputError after recording "failed".
 #pragma once
 
+#include <csignal>
 #include <cstdint>
 #include <filesystem>
 #include <ostream>
@@ -35,10 +42,17 @@ struct RunOptions {
   bool overwrite = false;    // replace an earlier run's files in output_directory
   bool progress = false;     // print a progress line (to the log stream, with carriage returns)
   std::string command_line;  // echoed in run.json
+  // Wall-clock seconds between log lines (one line each, no carriage return) when progress is off; 0:
+  // none. For runs under nohup or with stderr in a file, where the progress line would not show.
+  double log_interval = 0.0;
+  // A flag set asynchronously (a signal handler) to the number of the signal that asks the run to stop;
+  // the run stops at the end of the step in which it sees a non-zero value. nullptr: never asked.
+  const volatile std::sig_atomic_t* stop_signal = nullptr;
 };
 
-enum class StopReason { kEndTime, kFlowStopped, kHopperEmpty };
-const char* stop_reason_name(StopReason reason);  // "end_time", "flow_stopped", "hopper_empty"
+enum class StopReason { kEndTime, kFlowStopped, kHopperEmpty, kInterrupted };
+// "end_time", "flow_stopped", "hopper_empty", "interrupted"
+const char* stop_reason_name(StopReason reason);
 
 // The bed when the gate starts to open (the first step at or after hopper.gate_open_start).
 struct BedRecord {
@@ -73,6 +87,7 @@ struct RunSummary {
   int frames = 0;
   HopperMass final_mass;
   StopReason stop_reason = StopReason::kEndTime;
+  int interrupted_by = 0;            // the signal that stopped the run (stop_reason kInterrupted), else 0
   double stop_time = 0.0;            // s
   double last_discharge_time = 0.0;  // s, the last mass record at which a body had newly been discharged
   BedRecord bed;
@@ -80,12 +95,15 @@ struct RunSummary {
 };
 
 // Refuses (InputError) a directory that holds an earlier run unless overwrite is set, in which case the
-// earlier run's files (and only those) are removed. Creates the directory. Call before anything else is
+// earlier run's files (and only those) are removed. Creates the directory and checks that a file can be
+// created in it (InputError naming it and the system's reason otherwise). Call before anything else is
 // written.
 void prepare_output_directory(const std::filesystem::path& directory, bool overwrite);
 
-// Runs to the scene's end time or the flow stop. On SimulationError the frames written so far stay,
-// run.json records the failure and mass.csv the record up to it, and the error is rethrown.
+// Runs to the scene's end time, the flow stop or a stop request (RunSummary::interrupted_by). On
+// SimulationError the frames written so far stay, run.json records the failure and mass.csv the record
+// up to it, and the error is rethrown. On OutputError (a file could not be written) the files already in
+// place stay whole, run.json records the failure if it still can be written, and the error is rethrown.
 RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log);
 
 // The bed record of the solver's current state.

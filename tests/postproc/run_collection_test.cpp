@@ -1,8 +1,14 @@
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <initializer_list>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <utility>
 
 #include "polydem_post/errors.hpp"
 #include "polydem_post/hopper_mass.hpp"
@@ -205,6 +211,140 @@ TEST(HopperSeries, RunConstantsMustNotChange) {
   write_particle_frame(dir.path() / "particles_000002.vtu", run.frames()[2], changed);
   EXPECT_NE(series_error(dir.path()).find("'initial_mass' is 9 but 10 in the first frame"), std::string::npos)
       << series_error(dir.path());
+}
+
+// A run directory as polydem-solve leaves it, with run.json's fields edited by the test.
+class UnfinishedRunTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    touch(dir_.path(), {"particles_000000.vtu", "walls_000000.vtu"});
+    write_text(dir_.path() / "run.pvd",
+               collection_with("<DataSet timestep=\"0\" part=\"0\" file=\"particles_000000.vtu\"/>\n"));
+  }
+  // run.json with `status` and the fields in `extra` merged in.
+  void write_status(const std::string& status, const nlohmann::json& extra) {
+    SyntheticRunJson run;
+    run.status = status;
+    run.simulated_time = 0.75;
+    write_run_json(dir_.path(), run);
+    nlohmann::json j = nlohmann::json::parse(read_text(dir_.path() / "run.json"));
+    j.update(extra);
+    write_text(dir_.path() / "run.json", j.dump(2));
+  }
+  std::string refusal() { return collection_error(dir_.path()); }
+  std::filesystem::path run_json() const { return dir_.path() / "run.json"; }
+
+  ScratchDir dir_;
+};
+
+std::string first_line(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+std::string host_name() {
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  return host;
+}
+
+// Field 22 of /proc/PID/stat, the test's own reading of it.
+std::string start_ticks(pid_t pid) {
+  const std::string stat = first_line("/proc/" + std::to_string(pid) + "/stat");
+  std::istringstream fields(stat.substr(stat.rfind(')') + 2));
+  std::string field;
+  for (int k = 3; k <= 22; ++k) fields >> field;
+  return field;
+}
+
+nlohmann::json process(long long pid, const std::string& host, const std::string& ticks) {
+  return {{"process",
+           {{"pid", pid},
+            {"host", host},
+            {"boot_id", first_line("/proc/sys/kernel/random/boot_id")},
+            {"start_ticks", ticks}}},
+          {"updated_at_utc", "2026-12-16T22:00:00Z"}};
+}
+
+TEST_F(UnfinishedRunTest, AFinishedRunIsRead) {
+  write_status("finished", {});
+  const RunCollection collection = read_run_collection(dir_.path());
+  EXPECT_EQ(collection.status, "finished");
+  EXPECT_EQ(collection.unfinished, "");
+  EXPECT_EQ(unfinished_run_message(dir_.path()), "");
+}
+
+// The test process itself stands for a live run: its pid with its own start time.
+TEST_F(UnfinishedRunTest, ARunningRunWhoseProcessLivesIsRefusedSayingSo) {
+  write_status("running", process(getpid(), host_name(), start_ticks(getpid())));
+  EXPECT_EQ(refusal(), run_json().string() + ": the run has not finished: status 'running' (process " +
+                           std::to_string(getpid()) + " on " + host_name() +
+                           " is still running, last updated 2026-12-16T22:00:00Z) at t = 0.75 s of 2 s; its "
+                           "frames end where it stopped (pass --allow-unfinished to read them anyway)");
+}
+
+// A killed run: its pid is gone, or reused by a process that started at another time.
+TEST_F(UnfinishedRunTest, ARunningRunWhoseProcessIsGoneIsRefusedAsKilled) {
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) _exit(0);
+  ASSERT_EQ(waitpid(child, nullptr, 0), child);
+  for (const auto& [pid, ticks] : {std::pair<long long, std::string>{child, "12345"},
+                                   std::pair<long long, std::string>{getpid(), "1"}}) {
+    write_status("running", process(pid, host_name(), ticks));
+    EXPECT_NE(
+        refusal().find("(process " + std::to_string(pid) + " on " + host_name() +
+                       " is gone: the run was killed, last updated 2026-12-16T22:00:00Z) at t = 0.75 s"),
+        std::string::npos)
+        << refusal();
+  }
+}
+
+TEST_F(UnfinishedRunTest, ARunningRunOfAnotherMachineOrWithoutAProcessRecordIsRefused) {
+  write_status("running", process(getpid(), "elsewhere", start_ticks(getpid())));
+  EXPECT_NE(refusal().find("status 'running' (process " + std::to_string(getpid()) +
+                           " on elsewhere, last updated 2026-12-16T22:00:00Z, another machine or an earlier "
+                           "boot: cannot tell from here whether it still runs)"),
+            std::string::npos)
+      << refusal();
+  write_status("running", {});
+  EXPECT_NE(refusal().find("status 'running' (killed or still running: run.json names no process)"),
+            std::string::npos)
+      << refusal();
+}
+
+TEST_F(UnfinishedRunTest, InterruptedAndFailedRunsAreRefusedWithTheirReason) {
+  write_status("interrupted", {{"interrupted", {{"signal", "SIGTERM"}, {"signal_number", 15}}}});
+  EXPECT_NE(
+      refusal().find("the run has not finished: status 'interrupted' (stopped by SIGTERM) at t = 0.75 s"),
+      std::string::npos)
+      << refusal();
+  write_status("failed", {{"error", "mass.csv: cannot write: File too large"}});
+  EXPECT_NE(refusal().find("status 'failed' (mass.csv: cannot write: File too large) at t = 0.75"),
+            std::string::npos)
+      << refusal();
+}
+
+// Allowed, the collection is read and carries the text a caller warns with.
+TEST_F(UnfinishedRunTest, AllowedItIsReadAndSaysWhy) {
+  write_status("interrupted", {{"interrupted", {{"signal", "SIGINT"}, {"signal_number", 2}}}});
+  const RunCollection collection = read_run_collection(dir_.path(), UnfinishedRun::kAllow);
+  EXPECT_EQ(collection.particle_frames.size(), 1u);
+  EXPECT_EQ(collection.status, "interrupted");
+  EXPECT_EQ(collection.unfinished,
+            dir_.path().string() +
+                ": the run has not finished: status 'interrupted' (stopped by SIGINT) at "
+                "t = 0.75 s of 2 s");
+  EXPECT_EQ(unfinished_run_message(dir_.path()), collection.unfinished);
+}
+
+// A corrupt run.json is an error of its own even when unfinished runs are allowed.
+TEST_F(UnfinishedRunTest, ACorruptRunJsonIsAnError) {
+  write_text(run_json(), "{\"status\": ");
+  EXPECT_NE(collection_error(dir_.path()).find(run_json().string() + ": not valid JSON"), std::string::npos)
+      << collection_error(dir_.path());
 }
 
 }  // namespace

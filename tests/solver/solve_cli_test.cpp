@@ -12,6 +12,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -57,7 +58,7 @@ class SolveCli : public ::testing::Test {
   fs::path scratch_;
 };
 
-// "key": value in run.json, as text (the file is written by hand, one key per line).
+// "key": value in run.json, as text (one key per line, as nlohmann's dump(2) writes a flat value).
 std::string json_value(const std::string& json, const std::string& key) {
   const std::regex pattern("\"" + key + "\": (\"[^\"]*\"|[^,\\n]*)");
   std::smatch match;
@@ -159,6 +160,57 @@ TEST_F(SolveCli, UnusableOutputDirectoryIsExitTwo) {
   const SolveResult result = solve(kTiny + " --quiet --out " + (scratch_ / "a_file" / "run").string());
   EXPECT_EQ(result.exit_code, 2) << result.err;
   EXPECT_NE(result.err.find("a_file"), std::string::npos) << result.err;
+}
+
+// An existing directory that refuses new files (/proc/self: even root cannot create one there) is a
+// bad --out found before the run, not a write error at the first frame.
+TEST_F(SolveCli, UnwritableExistingOutputDirectoryIsExitTwo) {
+  const SolveResult result = solve(kTiny + " --quiet --out /proc/self");
+  EXPECT_EQ(result.exit_code, 2) << result.err;
+  EXPECT_NE(result.err.find("/proc/self: output directory is not writable"), std::string::npos) << result.err;
+}
+
+TEST_F(SolveCli, HelpDocumentsOutputFailureAndSignals) {
+  const SolveResult result = solve("--help");
+  for (const char* text : {"  74  an output file could not be written",
+                           "  130 stopped by SIGINT, 143 by SIGTERM", "--log-interval"}) {
+    EXPECT_NE(result.out.find(text), std::string::npos) << text;
+  }
+}
+
+// With stderr in a file the progress line (carriage returns) is off, and a log line per --log-interval
+// takes its place: time, step, rate, bodies, mass in the hopper, elapsed and ETA.
+TEST_F(SolveCli, LogLinesWhenStderrIsNotATerminal) {
+  const std::string run =
+      kDesign1 + " --set fill.mass=0.1 --end-time 0.01 --threads 1 --out " + run_dir().string();
+  SolveResult result = solve(run + " --log-interval 1e-9");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_EQ(result.err.find('\r'), std::string::npos);
+  const std::regex line(
+      R"(polydem-solve: t = ([0-9.]+) / 0\.0100 s \| step ([0-9]+) \| [0-9]+ steps/s \| 13 bodies \| in hopper )"
+      R"(0\.101 kg \| elapsed [0-9]+s \| ETA [0-9]+s)");
+  std::istringstream lines(result.err);
+  std::string text;
+  std::vector<long long> steps;
+  while (std::getline(lines, text)) {
+    std::smatch match;
+    if (std::regex_match(text, match, line)) steps.push_back(std::stoll(match[2].str()));
+  }
+  // The clock is read every 256 steps; 810 steps give three lines.
+  EXPECT_EQ(steps, (std::vector<long long>{256, 512, 768})) << result.err;
+
+  for (const std::string& options :
+       {std::string(" --overwrite"), std::string(" --overwrite --log-interval 0"),
+        std::string(" --overwrite --quiet --log-interval 1e-9")}) {
+    result = solve(run + options);
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    EXPECT_EQ(result.err.find("steps/s |"), std::string::npos) << options << "\n" << result.err;
+  }
+  for (const char* bad : {"-1", "nan", "soon"}) {
+    result = solve(run + " --overwrite --log-interval " + bad);
+    EXPECT_EQ(result.exit_code, 2) << bad;
+    EXPECT_NE(result.err.find("--log-interval"), std::string::npos) << result.err;
+  }
 }
 
 }  // namespace
