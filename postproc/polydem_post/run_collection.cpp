@@ -14,11 +14,11 @@
 #include <vtkNew.h>
 #include <vtkXMLDataElement.h>
 #include <vtkXMLDataParser.h>
+#include <nlohmann/json.hpp>
 
 #include "polydem/output_contract.hpp"
 #include "polydem_post/errors.hpp"
 #include "polydem_post/number_text.hpp"
-#include "polydem_post/run_info.hpp"
 #include "polydem_post/time_window.hpp"
 #include "polydem_post/vtk_error_capture.hpp"
 
@@ -119,43 +119,78 @@ std::string liveness(const nlohmann::json& j) {
   return who + " is gone: the run was killed" + when;
 }
 
-std::string unfinished_text(const RunInfo& info) {
-  if (info.finished()) return "";
-  std::string message = "the run has not finished: status '" + info.status + "'";
-  const nlohmann::json& j = info.json;
-  if (info.status == "running") {
+// Only what the finish check needs: run.json's status, and the rest of the file for the message. A
+// run.json that read_run_info would refuse for a missing scene key is still a run that says whether it
+// finished; the readers that need those keys (the study, zones) check them.
+struct RunStatus {
+  std::filesystem::path file;
+  std::string status;
+  nlohmann::json json;
+};
+
+RunStatus read_run_status(const std::filesystem::path& run_dir) {
+  RunStatus run;
+  run.file = run_dir / contract::kRunJsonName;
+  std::ifstream in(run.file);
+  if (!in) throw InputError(run.file, "cannot be read");
+  try {
+    run.json = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& error) {
+    throw InputError(run.file, std::string("not valid JSON: ") + error.what());
+  }
+  const auto status = run.json.is_object() ? run.json.find("status") : run.json.end();
+  if (!run.json.is_object() || status == run.json.end() || !status->is_string())
+    throw InputError(run.file, "has no \"status\" string");
+  run.status = status->get<std::string>();
+  return run;
+}
+
+std::string unfinished_text(const RunStatus& run) {
+  if (run.status == "finished") return "";
+  std::string message = "the run has not finished: status '" + run.status + "'";
+  const nlohmann::json& j = run.json;
+  if (run.status == "running") {
     message += " (" + liveness(j) + ")";
-  } else if (info.status == "interrupted") {
+  } else if (run.status == "interrupted") {
     const auto i = j.find("interrupted");
-    const std::string signal = i != j.end() && i->is_object() && (*i)["signal"].is_string()
-                                   ? (*i)["signal"].get<std::string>()
-                                   : "a signal";
+    const std::string signal =
+        i != j.end() && i->is_object() && i->contains("signal") && (*i)["signal"].is_string()
+            ? (*i)["signal"].get<std::string>()
+            : "a signal";
     message += " (stopped by " + signal + ")";
   } else if (const auto e = j.find("error"); e != j.end() && e->is_string()) {
     message += " (" + e->get<std::string>() + ")";
   }
-  return message + " at t = " + shortest_text(info.simulated_time) + " s of " + shortest_text(info.end_time) +
-         " s";
+  const auto time = j.find("simulated_time_s");
+  if (time != j.end() && time->is_number()) {
+    message += " at t = " + shortest_text(time->get<double>()) + " s";
+    const auto scene = j.find("scene");
+    if (scene != j.end() && scene->is_object()) {
+      const auto end = scene->find("time.end_time");
+      if (end != scene->end() && end->is_number())
+        message += " of " + shortest_text(end->get<double>()) + " s";
+    }
+  }
+  return message;
 }
 
 }  // namespace
 
 std::string unfinished_run_message(const std::filesystem::path& run_dir) {
-  const std::string text = unfinished_text(read_run_info(run_dir));
+  const std::string text = unfinished_text(read_run_status(run_dir));
   return text.empty() ? text : run_dir.string() + ": " + text;
 }
 
 RunCollection read_run_collection(const std::filesystem::path& run_dir, UnfinishedRun unfinished) {
   RunCollection collection;
   if (std::filesystem::is_regular_file(run_dir / contract::kRunJsonName)) {
-    const RunInfo info = read_run_info(run_dir);
-    collection.status = info.status;
-    const std::string text = unfinished_text(info);
+    const RunStatus run = read_run_status(run_dir);
+    collection.status = run.status;
+    const std::string text = unfinished_text(run);
     if (!text.empty()) collection.unfinished = run_dir.string() + ": " + text;
     if (!text.empty() && unfinished == UnfinishedRun::kRefuse) {
       throw InputError(
-          info.file,
-          text + "; its frames end where it stopped (pass --allow-unfinished to read them anyway)");
+          run.file, text + "; its frames end where it stopped (pass --allow-unfinished to read them anyway)");
     }
   }
   collection.pvd = run_dir / contract::kPvdName;

@@ -35,7 +35,7 @@ struct RunCollection {
 
 // "RUN_DIR: the run has not finished: status 'running' (...) at t = ..." naming the run, its status and what
 // is known of why (the signal, the error, whether its process lives); empty when run.json says finished.
-// Throws InputError when run.json is missing or unreadable.
+// Throws InputError naming run.json when it is missing, not JSON, or has no "status" string.
 std::string unfinished_run_message(const std::filesystem::path& run_dir);
 
 // Throws InputError naming run.pvd when it is missing, is not a VTK collection, has a DataSet without

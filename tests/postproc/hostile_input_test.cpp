@@ -202,6 +202,27 @@ TEST_F(HostileInput, TruncatedMassCsvIsExitTwoNamingIt) {
   EXPECT_NE(result.err.find(csv.string() + ":"), std::string::npos) << result.err;
 }
 
+// --- a run that did not finish ----------------------------------------------------------------------
+
+// The run polydem-solve leaves when it is killed: run.json still "running", its process gone. The
+// frames are sound; the command refuses because they end where the run stopped.
+TEST_F(HostileInput, AKilledRunIsExitTwoNamingTheRunAndItsStatus) {
+  expect_sound();
+  SyntheticRunJson json;
+  json.status = "running";
+  json.simulated_time = 1.0;
+  write_run_json(run_dir(), json);
+  const PostResult result = discharge(scratch_, run_dir());
+  EXPECT_EQ(result.exit_code, 2) << result.err;
+  EXPECT_EQ(result.err, "polydem-post discharge: " + (run_dir() / "run.json").string() +
+                            ": the run has not finished: status 'running' (killed or still running: run.json "
+                            "names no process) at t = 1 s of 2 s; its frames end where it stopped (pass "
+                            "--allow-unfinished to read them anyway)\n");
+  json.status = "finished";
+  write_run_json(run_dir(), json);
+  expect_sound();
+}
+
 // --- a collection listing what is not there ------------------------------------------------------------
 
 TEST_F(HostileInput, PvdListingAMissingFrameIsExitTwoNamingBoth) {

@@ -3,6 +3,18 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <string_view>
+
+#include <vtkCellData.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkIntArray.h>
+#include <vtkLongLongArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLUnstructuredGridWriter.h>
 
 #include "polydem/output_contract.hpp"
 #include "polydem_post/errors.hpp"
@@ -338,6 +350,84 @@ TEST(ParticleFrame, DeclaredCountsBeyondTheFileAreRefused) {
   EXPECT_NE(read_error(file).find("NumberOfPoints=\"-1\" is not a count"), std::string::npos);
   write_text(file, replaced(text, "NumberOfComponents=\"3\"", "NumberOfComponents=\"3e9\""));
   EXPECT_NE(read_error(file).find("NumberOfComponents=\"3e9\" is not a count"), std::string::npos);
+}
+
+// A polyhedron frame as polydem-solve writes it since the body values are also cell data (mass,
+// template, orientation, force beside id and the velocities): the reader reads the point arrays it
+// needs and is not disturbed by the cell arrays. One cube of 2 kg, body values on its 8 corners.
+TEST(ParticleFrame, ReadsAPolyhedronFrameWithBodyValuesAsCellData) {
+  ScratchDir dir;
+  vtkNew<vtkPoints> points;
+  for (int k = 0; k < 8; ++k) points->InsertNextPoint(k & 1, (k >> 1) & 1, 1.0 + ((k >> 2) & 1));
+  const vtkIdType faces[] = {4, 0, 2, 3, 1, 4, 4, 5, 7, 6, 4, 0, 1, 5, 4,
+                             4, 2, 6, 7, 3, 4, 0, 4, 6, 2, 4, 1, 3, 7, 5};
+  const vtkIdType corners[] = {0, 1, 2, 3, 4, 5, 6, 7};
+  vtkNew<vtkUnstructuredGrid> grid;
+  grid->SetPoints(points);
+  grid->InsertNextCell(VTK_POLYHEDRON, 8, corners, 6, faces);
+  auto array = [](vtkDataArray* a, std::string_view name, int components, vtkIdType tuples, double value) {
+    a->SetName(std::string(name).c_str());
+    a->SetNumberOfComponents(components);
+    a->SetNumberOfTuples(tuples);
+    for (vtkIdType t = 0; t < tuples; ++t)
+      for (int c = 0; c < components; ++c) a->SetComponent(t, c, value);
+  };
+  auto add_body_arrays = [&](vtkDataSetAttributes* data, vtkIdType tuples, bool cells) {
+    vtkNew<vtkLongLongArray> id;
+    array(id, contract::kId, 1, tuples, 7);
+    data->AddArray(id);
+    vtkNew<vtkDoubleArray> mass;
+    array(mass, contract::kMass, 1, tuples, 2.0);
+    data->AddArray(mass);
+    vtkNew<vtkIntArray> templ;
+    array(templ, contract::kTemplate, 1, tuples, 0);
+    data->AddArray(templ);
+    vtkNew<vtkDoubleArray> orientation;
+    array(orientation, contract::kOrientation, 4, tuples, 0.5);
+    data->AddArray(orientation);
+    vtkNew<vtkDoubleArray> force;
+    array(force, contract::kForce, 3, tuples, -1.0);
+    data->AddArray(force);
+    if (cells) return;
+    vtkNew<vtkDoubleArray> center;
+    array(center, contract::kCenter, 3, tuples, 1.5);
+    data->AddArray(center);
+    vtkNew<vtkDoubleArray> bounding;
+    array(bounding, contract::kBoundingRadius, 1, tuples, 0.9);
+    data->AddArray(bounding);
+    vtkNew<vtkDoubleArray> radius;
+    array(radius, contract::kRadius, 1, tuples, 0.0);
+    data->AddArray(radius);
+  };
+  add_body_arrays(grid->GetPointData(), 8, false);
+  add_body_arrays(grid->GetCellData(), 1, true);
+  auto field = [&](std::string_view name, double value) {
+    vtkNew<vtkDoubleArray> a;
+    array(a, name, 1, 1, value);
+    grid->GetFieldData()->AddArray(a);
+  };
+  field(contract::kFieldTime, 0.25);
+  field(contract::kFieldFormatVersion, 2);
+  field(contract::kFieldProbeFloorZ, 0.0);
+  field(contract::kFieldInitialMass, 2.0);
+  field(contract::kFieldDischargedMass, 0.0);
+  field(contract::kFieldGateOpenEnd, 0.2);
+  const std::filesystem::path file = dir.path() / "particles_000000.vtu";
+  vtkNew<vtkXMLUnstructuredGridWriter> writer;
+  writer->SetFileName(file.c_str());
+  writer->SetInputData(grid);
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();
+  ASSERT_EQ(writer->Write(), 1);
+
+  const ParticleFrame frame = read_particle_frame(file);
+  EXPECT_EQ(frame.format_version, 2);
+  EXPECT_EQ(frame.time, 0.25);
+  ASSERT_EQ(frame.id.size(), 1u);
+  EXPECT_EQ(frame.id[0], 7);
+  EXPECT_EQ(frame.mass[0], 2.0);
+  EXPECT_EQ(frame.center_z[0], 1.5);
+  EXPECT_EQ(frame.bounding_radius[0], 0.9);
 }
 
 }  // namespace

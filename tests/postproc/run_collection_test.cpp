@@ -269,7 +269,7 @@ nlohmann::json process(long long pid, const std::string& host, const std::string
 }
 
 TEST_F(UnfinishedRunTest, AFinishedRunIsRead) {
-  write_status("finished", {});
+  write_status("finished", nlohmann::json::object());
   const RunCollection collection = read_run_collection(dir_.path());
   EXPECT_EQ(collection.status, "finished");
   EXPECT_EQ(collection.unfinished, "");
@@ -309,7 +309,7 @@ TEST_F(UnfinishedRunTest, ARunningRunOfAnotherMachineOrWithoutAProcessRecordIsRe
                            "boot: cannot tell from here whether it still runs)"),
             std::string::npos)
       << refusal();
-  write_status("running", {});
+  write_status("running", nlohmann::json::object());
   EXPECT_NE(refusal().find("status 'running' (killed or still running: run.json names no process)"),
             std::string::npos)
       << refusal();
@@ -340,11 +340,13 @@ TEST_F(UnfinishedRunTest, AllowedItIsReadAndSaysWhy) {
   EXPECT_EQ(unfinished_run_message(dir_.path()), collection.unfinished);
 }
 
-// A corrupt run.json is an error of its own even when unfinished runs are allowed.
+// A run.json that cannot say whether the run finished is an error naming it.
 TEST_F(UnfinishedRunTest, ACorruptRunJsonIsAnError) {
   write_text(run_json(), "{\"status\": ");
   EXPECT_NE(collection_error(dir_.path()).find(run_json().string() + ": not valid JSON"), std::string::npos)
       << collection_error(dir_.path());
+  write_text(run_json(), "{\"status\": 3}");
+  EXPECT_EQ(collection_error(dir_.path()), run_json().string() + ": has no \"status\" string");
 }
 
 }  // namespace
