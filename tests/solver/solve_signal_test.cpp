@@ -167,7 +167,7 @@ void expect_whole_mass_csv(const fs::path& file, double last_time) {
     last = line;
     ++rows;
   }
-  ASSERT_GT(rows, 1);
+  ASSERT_GE(rows, 1);
   if (last_time >= 0) EXPECT_DOUBLE_EQ(std::stod(last.substr(0, last.find(','))), last_time) << last;
 }
 
@@ -223,6 +223,50 @@ TEST_F(SolveSignal, SigintStopsAtAStepWritesWhatItOwesAndExits130) {
   expect_interrupted(run_dir(), SIGINT, "SIGINT");
 }
 
+// What a SIGKILL must leave, whenever it comes: run.json whole and "running", every frame a collection
+// lists on disk, every VTU readable, mass.csv whole; a frame on disk but not in run.pvd can only be the
+// one being committed (its VTUs are renamed into place just before run.pvd). Before the first frame is
+// committed there is no run.pvd, before the first frame's mass row no mass.csv, before the first run.json
+// nothing.
+void expect_consistent_after_kill(const fs::path& dir) {
+  if (!fs::exists(dir / "run.json")) {  // killed before the first run.json was in place
+    EXPECT_TRUE(frames_on_disk(dir).empty());
+    EXPECT_FALSE(fs::exists(dir / "run.pvd"));
+    return;
+  }
+  const Json j = Json::parse(read_text(dir / "run.json"));
+  EXPECT_EQ(j.at("status"), "running");
+  const std::vector<std::string> listed =
+      fs::exists(dir / "run.pvd") ? frames_listed(dir) : std::vector<std::string>{};
+  const std::set<std::string> on_disk = frames_on_disk(dir);
+  for (const std::string& f : listed) EXPECT_EQ(on_disk.count(f), 1u) << f << " listed but missing";
+  for (const char* collection : {"particles.pvd", "walls.pvd"}) {
+    if (!fs::exists(dir / collection)) continue;
+    for (const std::string& f : frames_listed(dir, collection))
+      EXPECT_EQ(on_disk.count(f), 1u) << f << " listed in " << collection << " but missing";
+  }
+  const int frames = static_cast<int>(listed.size()) / 2;
+  char next[2][32];
+  std::snprintf(next[0], sizeof next[0], "particles_%06d.vtu", frames);
+  std::snprintf(next[1], sizeof next[1], "walls_%06d.vtu", frames);
+  for (const std::string& f : on_disk) {
+    EXPECT_TRUE(readable(dir / f)) << f;
+    if (std::find(listed.begin(), listed.end(), f) == listed.end())
+      EXPECT_TRUE(f == next[0] || f == next[1]) << f << " on disk, not listed";
+  }
+  if (fs::exists(dir / "mass.csv"))
+    expect_whole_mass_csv(dir / "mass.csv", -1.0);
+  else
+    EXPECT_LE(listed.size(), 2u) << "frames listed but no mass.csv";
+}
+
+std::string boot_id() {
+  std::ifstream in("/proc/sys/kernel/random/boot_id");
+  std::string id;
+  std::getline(in, id);
+  return id;
+}
+
 // SIGKILL cannot be handled: what stays must be consistent by construction. Kills at several delays
 // after a frame count is reached land at different points of the frame-write cycle.
 TEST_F(SolveSignal, SigkillLeavesReadableFramesAListThatMatchesAndARunThatSaysItDidNotFinish) {
@@ -236,36 +280,36 @@ TEST_F(SolveSignal, SigkillLeavesReadableFramesAListThatMatchesAndARunThatSaysIt
     const int status = stop_with(SIGKILL);
     ASSERT_TRUE(WIFSIGNALED(status));
     const Json j = Json::parse(read_text(run_dir() / "run.json"));
-    EXPECT_EQ(j.at("status"), "running");
     EXPECT_EQ(j.at("process").at("pid").get<long long>(), pid);
-    EXPECT_EQ(j.at("process").at("boot_id"), [] {
-      std::ifstream in("/proc/sys/kernel/random/boot_id");
-      std::string id;
-      std::getline(in, id);
-      return id;
-    }());
+    EXPECT_EQ(j.at("process").at("boot_id"), boot_id());
     EXPECT_FALSE(j.at("process").at("start_ticks").get<std::string>().empty());
     EXPECT_FALSE(j.at("updated_at_utc").get<std::string>().empty());
-    // Every listed frame is on disk and readable; a frame on disk but not listed can only be the one
-    // being committed when the kill came (its VTUs are renamed into place just before run.pvd).
-    const std::vector<std::string> listed = frames_listed(run_dir());
-    const std::set<std::string> on_disk = frames_on_disk(run_dir());
-    ASSERT_FALSE(listed.empty());
-    for (const std::string& f : listed) EXPECT_EQ(on_disk.count(f), 1u) << f << " listed but missing";
-    for (const char* collection : {"particles.pvd", "walls.pvd"}) {
-      for (const std::string& f : frames_listed(run_dir(), collection))
-        EXPECT_EQ(on_disk.count(f), 1u) << f << " listed in " << collection << " but missing";
-    }
-    const int frames = static_cast<int>(listed.size()) / 2;
-    char next[2][32];
-    std::snprintf(next[0], sizeof next[0], "particles_%06d.vtu", frames);
-    std::snprintf(next[1], sizeof next[1], "walls_%06d.vtu", frames);
-    for (const std::string& f : on_disk) {
-      EXPECT_TRUE(readable(run_dir() / f)) << f;
-      if (std::find(listed.begin(), listed.end(), f) == listed.end())
-        EXPECT_TRUE(f == next[0] || f == next[1]) << f << " on disk, not listed";
-    }
-    expect_whole_mass_csv(run_dir() / "mass.csv", -1.0);
+    expect_consistent_after_kill(run_dir());
+  }
+}
+
+// A timed kill rarely lands between two renames; strace's fault injection kills at the k-th rename
+// exactly. A frame is seven renames (two VTUs, three collections, mass.csv, run.json), so k over two
+// cycles kills at every point between the files of a frame, and before each file is in place.
+TEST_F(SolveSignal, SigkillAtEachRenameOfAFrameLeavesAConsistentRun) {
+  if (std::system("command -v strace >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "strace is not installed (Debian: apt-get install strace)";
+  for (int k = 2; k <= 16; ++k) {
+    SCOPED_TRACE("kill at rename " + std::to_string(k));
+    fs::remove_all(run_dir());
+    std::vector<std::string> arguments = {
+        "/usr/bin/env", "strace",
+        "-f",           "-qq",
+        "-o",           "/dev/null",
+        "-e",           "trace=rename",
+        "-e",           "inject=rename:signal=SIGKILL:when=" + std::to_string(k)};
+    for (const std::string& a : long_run(run_dir())) arguments.push_back(a);
+    start(arguments);
+    int status = 0;
+    ASSERT_EQ(::waitpid(child_, &status, 0), child_);
+    child_ = -1;
+    ASSERT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the run was not killed";
+    expect_consistent_after_kill(run_dir());
   }
 }
 
