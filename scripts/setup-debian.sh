@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(cmake g++ make libeigen3-dev libtbb-dev libboost-program-options-dev libgtest-dev
           paraview-dev python3-paraview xvfb xauth liblz4-dev libdouble-conversion-dev libutfcpp-dev
-          nlohmann-json3-dev snakemake clang-14 libclang-rt-14-dev)
+          nlohmann-json3-dev snakemake clang-14 libclang-rt-14-dev strace)  # strace: the SIGKILL-at-rename test
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
