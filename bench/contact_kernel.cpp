@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
   s.source = "contact kernel bench";
   const double r = 0.0125;
   s.templates.push_back(polydem::make_sphere_template("sphere", r, 950.0));
-  s.particle_particle = {1e5, 2.0 / 7.0 * 1e5, 0.7, 0.3};
+  s.particle_particle = {
+      .normal_stiffness = 1e5, .tangential_stiffness = 2.0 / 7.0 * 1e5, .restitution = 0.7, .friction = 0.3};
   s.particle_wall = s.particle_particle;
   s.gravity = polydem::Vec3::Zero();
   s.probe.floor_z = -1e9;
