@@ -149,12 +149,12 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
   MultiSpherePairs multi, sphere_polyhedron;
   PolyhedronPairs polyhedra;
   for (const auto [a, b] : candidates) {
-    const bool pa = world.vertex_begin[a] != kNoElements, pb = world.vertex_begin[b] != kNoElements;
+    const bool pa = world.kind[a] == ShapeKind::kPolyhedron, pb = world.kind[b] == ShapeKind::kPolyhedron;
     if (pa && pb) {
       polyhedra.a.push_back(a), polyhedra.b.push_back(b);
     } else if (pa || pb) {
       sphere_polyhedron.a.push_back(a), sphere_polyhedron.b.push_back(b);
-    } else if (world.element_begin[a] == kNoElements && world.element_begin[b] == kNoElements) {
+    } else if (world.kind[a] == ShapeKind::kSphere && world.kind[b] == ShapeKind::kSphere) {
       pairs.a.push_back(a), pairs.b.push_back(b);
     } else {
       multi.a.push_back(a), multi.b.push_back(b);
@@ -223,7 +223,7 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
     const Vec3& p = world.position[i];
     // Polyhedra meet wall prisms, which reach behind the triangle (polyhedron_wall.hpp).
     const double reach =
-        world.radius[i] + skin_ + (world.vertex_begin[i] != kNoElements ? wall_prism_depth_ : 0.0);
+        world.radius[i] + skin_ + (world.kind[i] == ShapeKind::kPolyhedron ? wall_prism_depth_ : 0.0);
     for (std::size_t w = 0; w < walls.size(); ++w) {
       const Wall& wall = walls[w];
       const Vec3 local = p - world.wall_offset[w];

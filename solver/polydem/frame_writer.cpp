@@ -154,7 +154,7 @@ void write_particles_vtu(const std::filesystem::path& path, const Solver& solver
     }
     for (std::size_t e = 0; e < t.sphere_radii.size(); ++e, ++k) {
       const Vec3& p =
-          w.element_begin[i] == kNoElements ? w.position[i] : w.element_position[w.element_begin[i] + e];
+          w.kind[i] != ShapeKind::kCluster ? w.position[i] : w.element_position[w.element_begin[i] + e];
       points->SetPoint(k, p.data());
       body_values(i, t, k, t.sphere_radii[e]);
       grid->InsertNextCell(VTK_VERTEX, 1, &k);

@@ -19,7 +19,7 @@ struct BodyElements {
 
 BodyElements elements_of(const World& w, const std::vector<ShapeTemplate>& templates, std::uint32_t i) {
   const ShapeTemplate& t = templates[w.template_index[i]];
-  const bool cluster = w.element_begin[i] != kNoElements;
+  const bool cluster = w.kind[i] == ShapeKind::kCluster;
   return {&t,
           cluster ? &w.element_position[w.element_begin[i]] : &w.position[i],
           w.position[i],
@@ -55,22 +55,6 @@ void accumulate(Vec3& sum, const Vec3& v, bool first) {
 }
 
 }  // namespace
-
-void pose_elements(World& w, const std::vector<ShapeTemplate>& templates, const Parallelism& parallel) {
-  if (w.element_position.empty()) return;  // no clusters: not even a parallel dispatch
-  parallel.parallel_for(w.body_count(), 256, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      const std::uint32_t first = w.element_begin[i];
-      if (first == kNoElements) continue;
-      const ShapeTemplate& t = templates[w.template_index[i]];
-      const Mat3 r = w.orientation[i].toRotationMatrix();
-      for (std::size_t k = 0; k < t.sphere_centers.size(); ++k) {
-        const Vec3& c = t.sphere_centers[k];
-        w.element_position[first + k] = c.isZero(0.0) ? w.position[i] : Vec3(w.position[i] + r * c);
-      }
-    }
-  });
-}
 
 void collide_multi_sphere(World& w, const std::vector<ShapeTemplate>& templates, const ContactTable& table,
                           MultiContact mode, double dt, const Parallelism& parallel, BodyContribution* out,

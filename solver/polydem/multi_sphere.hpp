@@ -24,7 +24,4 @@ void collide_multi_sphere(World& world, const std::vector<ShapeTemplate>& templa
                           const ContactTable& table, MultiContact mode, double dt,
                           const Parallelism& parallel, BodyContribution* out, OverlapGuard& guard);
 
-// World positions of every cluster body's contact spheres (world.element_position).
-void pose_elements(World& world, const std::vector<ShapeTemplate>& templates, const Parallelism& parallel);
-
 }  // namespace polydem

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <limits>
 
+#include "polydem/body_pose.hpp"
 #include "polydem/contact_law.hpp"
 #include "polydem/patch_force.hpp"
 
@@ -30,30 +31,6 @@ Vec3 centroid(const std::vector<ContactPoint>& points, ContactPointSource only, 
 }
 
 }  // namespace
-
-PolyhedronView polyhedron_view(const World& w, const ShapeTemplate& shape, std::size_t i) {
-  PolyhedronView v;
-  v.shape = shape.polyhedron.get();
-  v.position = w.position[i];
-  v.rotation = w.orientation[i].toRotationMatrix();
-  v.vertices = std::span<const Vec3>(w.vertex_position.data() + w.vertex_begin[i],
-                                     static_cast<std::size_t>(v.shape->vertex_count()));
-  return v;
-}
-
-void pose_vertices(World& w, const std::vector<ShapeTemplate>& templates, const Parallelism& parallel) {
-  if (w.vertex_position.empty()) return;
-  parallel.parallel_for(w.body_count(), 256, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      const std::uint32_t first = w.vertex_begin[i];
-      if (first == kNoElements) continue;
-      const std::vector<Vec3>& local = templates[w.template_index[i]].polyhedron->vertices();
-      const Mat3 r = w.orientation[i].toRotationMatrix();
-      for (std::size_t k = 0; k < local.size(); ++k)
-        w.vertex_position[first + k] = w.position[i] + r * local[k];
-    }
-  });
-}
 
 void collide_polyhedron_pairs(World& w, const std::vector<ShapeTemplate>& templates,
                               const ContactTable& table, const PolyhedronContact& settings, MultiContact mode,

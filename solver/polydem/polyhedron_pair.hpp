@@ -41,10 +41,4 @@ void collide_polyhedron_pairs(World& world, const std::vector<ShapeTemplate>& te
                               double dt, const Parallelism& parallel, BodyContribution* out,
                               OverlapGuard& guard, PolyhedronWork& work);
 
-// World positions of every polyhedron body's vertices (world.vertex_position).
-void pose_vertices(World& world, const std::vector<ShapeTemplate>& templates, const Parallelism& parallel);
-
-// The world-space view of polyhedron body i (its vertices must have been posed).
-PolyhedronView polyhedron_view(const World& world, const ShapeTemplate& shape, std::size_t i);
-
 }  // namespace polydem

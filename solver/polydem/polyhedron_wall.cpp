@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "polydem/body_pose.hpp"
 #include "polydem/contact_law.hpp"
 #include "polydem/error.hpp"
 #include "polydem/geometry.hpp"
@@ -167,7 +168,7 @@ void collide_polyhedron_wall(World& w, const WallPrisms& prisms, const std::vect
     thread_local Scratch scratch;
     std::int64_t local_candidates = 0, local_queries = 0, local_touching = 0, local_points = 0;
     for (std::size_t i = begin; i < end; ++i) {
-      if (w.vertex_begin[i] == kNoElements) continue;
+      if (w.kind[i] != ShapeKind::kPolyhedron) continue;
       WallPlanes& planes = w.wall_planes[i];
       force[i] = Vec3::Zero();
       torque[i] = Vec3::Zero();

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <sstream>
 
+#include "polydem/body_pose.hpp"
 #include "polydem/error.hpp"
 #include "polydem/integrator.hpp"
 #include "polydem/multi_sphere.hpp"
@@ -15,7 +16,6 @@ namespace polydem {
 
 namespace {
 
-// Keeps the entries of v whose keep flag is set, in order.
 template <class T>
 void compact(std::vector<T>& v, const std::vector<std::uint8_t>& keep) {
   std::size_t out = 0;
@@ -64,7 +64,7 @@ Solver::Solver(Scene scene, int threads)
   if (scene_.walls.size() > kMaxWalls)
     throw InputError(input_location(scene_.source, 0, "walls") + ": " + std::to_string(scene_.walls.size()) +
                      " walls; at most " + std::to_string(kMaxWalls) + " are supported");
-  assign_elements();
+  assign_poses(w, scene_.templates);
 
   // Runaway bound: a body falling freely over the whole domain, plus what the scene puts in at t = 0
   // or through moving walls, with a factor 5 of margin.
@@ -88,8 +88,7 @@ Solver::Solver(Scene scene, int threads)
   max_speed_ = 5.0 * (std::sqrt(2.0 * scene_.gravity.norm() * height) + fastest) + 1.0;
 
   move_walls();
-  pose_elements(world_, scene_.templates, parallel_);
-  pose_vertices(world_, scene_.templates, parallel_);
+  pose_bodies(world_, scene_.templates, parallel_);
   evaluate_forces();
 }
 
@@ -98,24 +97,23 @@ Solver::Solver(Scene scene, int threads)
 void Solver::append_body(const BodyInit& b) {
   World& w = world_;
   const ShapeTemplate& t = scene_.templates.at(b.template_index);
-  w.id.push_back(w.next_id++);
-  w.template_index.push_back(b.template_index);
-  w.radius.push_back(t.bounding_radius);
-  w.mass.push_back(t.mass);
-  w.inv_mass.push_back(1.0 / t.mass);
-  w.inv_inertia.push_back(t.principal_inertia.cwiseInverse());
-  w.rotates.push_back(t.rotation_free ? 0 : 1);
-  w.position.push_back(b.position);
-  w.orientation.push_back(b.orientation.normalized());
-  w.velocity.push_back(b.velocity);
-  w.angular_velocity.push_back(b.angular_velocity);
+  BodyRecord r;
+  r.id = w.next_id++;
+  r.kind = t.kind;
+  r.template_index = b.template_index;
+  r.radius = t.bounding_radius;
+  r.mass = t.mass;
+  r.inv_mass = 1.0 / t.mass;
+  r.inv_inertia = t.principal_inertia.cwiseInverse();
+  r.rotates = t.rotation_free ? 0 : 1;
+  r.position = b.position;
+  r.orientation = b.orientation.normalized();
+  r.velocity = b.velocity;
+  r.angular_velocity = b.angular_velocity;
   // L = R I R^T w; only rotating bodies use it.
-  const Mat3 r = w.orientation.back().toRotationMatrix();
-  w.angular_momentum.push_back(r * t.principal_inertia.cwiseProduct(r.transpose() * b.angular_velocity));
-  w.force.push_back(Vec3::Zero());
-  w.torque.push_back(Vec3::Zero());
-  w.contact_force.push_back(Vec3::Zero());
-  w.discharged.push_back(0);
+  const Mat3 rot = r.orientation.toRotationMatrix();
+  r.angular_momentum = rot * t.principal_inertia.cwiseProduct(rot.transpose() * b.angular_velocity);
+  w.append_body(r);
   w.wall_springs.push_back(WallSprings{});
   if (polyhedra_) {
     w.wall_planes.push_back(WallPlanes{});
@@ -149,9 +147,8 @@ void Solver::insert_due_bodies() {
   }
   for (const BodyInit& b : batch.bodies) append_body(b);
   ++w.next_insertion;
-  assign_elements();
-  pose_elements(w, scene_.templates, parallel_);
-  pose_vertices(w, scene_.templates, parallel_);
+  assign_poses(w, scene_.templates);
+  pose_bodies(w, scene_.templates, parallel_);
   broad_phase_.invalidate();
   evaluate_forces();
 }
@@ -170,8 +167,7 @@ void Solver::step() {
   }
   {
     StageTimer t(profile_.elements);
-    pose_elements(world_, scene_.templates, parallel_);
-    pose_vertices(world_, scene_.templates, parallel_);
+    pose_bodies(world_, scene_.templates, parallel_);
   }
   {
     StageTimer t(profile_.sink);
@@ -240,16 +236,10 @@ void Solver::remove_sunk_bodies() {
     new_index[i] = keep[i] ? next++ : 0;
   }
   World& w = world_;
-  compact(w.id, keep), compact(w.template_index, keep), compact(w.radius, keep), compact(w.mass, keep);
-  compact(w.inv_mass, keep), compact(w.inv_inertia, keep), compact(w.rotates, keep),
-      compact(w.position, keep);
-  compact(w.orientation, keep), compact(w.velocity, keep), compact(w.angular_velocity, keep);
-  compact(w.angular_momentum, keep), compact(w.force, keep), compact(w.torque, keep);
-  compact(w.contact_force, keep), compact(w.discharged, keep), compact(w.wall_springs, keep);
-  compact(w.wall_planes, keep), compact(w.wall_point_springs, keep);
-  assign_elements();
-  pose_elements(w, scene_.templates, parallel_);
-  pose_vertices(w, scene_.templates, parallel_);
+  w.compact_bodies(keep);
+  compact(w.wall_springs, keep), compact(w.wall_planes, keep), compact(w.wall_point_springs, keep);
+  assign_poses(w, scene_.templates);
+  pose_bodies(w, scene_.templates, parallel_);
 
   // Pairs with a removed body go; the rest keep their history under the new indices.
   remap_pairs(w.sphere_pairs, w.sphere_pairs.spring, keep, new_index);
@@ -257,25 +247,6 @@ void Solver::remove_sunk_bodies() {
   remap_pairs(w.polyhedron_pairs, w.polyhedron_pairs.history, keep, new_index);
   remap_pairs(w.sphere_polyhedron_pairs, w.sphere_polyhedron_pairs.springs, keep, new_index);
   broad_phase_.invalidate();
-}
-
-void Solver::assign_elements() {
-  World& w = world_;
-  w.element_begin.assign(w.body_count(), kNoElements);
-  w.vertex_begin.assign(w.body_count(), kNoElements);
-  std::uint32_t next = 0, next_vertex = 0;
-  for (std::size_t i = 0; i < w.body_count(); ++i) {
-    const ShapeTemplate& t = scene_.templates[w.template_index[i]];
-    if (t.kind == ShapeKind::kPolyhedron) {
-      w.vertex_begin[i] = next_vertex;
-      next_vertex += static_cast<std::uint32_t>(t.polyhedron->vertex_count());
-    }
-    if (t.kind != ShapeKind::kCluster) continue;
-    w.element_begin[i] = next;
-    next += static_cast<std::uint32_t>(t.sphere_centers.size());
-  }
-  w.element_position.resize(next);
-  w.vertex_position.resize(next_vertex);
 }
 
 void Solver::update_neighbours() {

@@ -58,7 +58,6 @@ class Solver {
  private:
   void append_body(const BodyInit& b);
   void insert_due_bodies();
-  void assign_elements();
   void move_walls();
   void remove_sunk_bodies();
   void update_neighbours();

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "polydem/body_pose.hpp"
 #include "polydem/contact_law.hpp"
 #include "polydem/error.hpp"
 #include "polydem/geometry.hpp"
@@ -50,7 +51,7 @@ void collide_sphere_polyhedron(World& w, const std::vector<ShapeTemplate>& templ
       out[2 * p] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
       out[2 * p + 1] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
       // s: the sphere or cluster, q: the polyhedron; the slots stay those of a and b.
-      const bool a_is_polyhedron = w.vertex_begin[pairs.a[p]] != kNoElements;
+      const bool a_is_polyhedron = w.kind[pairs.a[p]] == ShapeKind::kPolyhedron;
       const std::uint32_t q = a_is_polyhedron ? pairs.a[p] : pairs.b[p];
       const std::uint32_t s = a_is_polyhedron ? pairs.b[p] : pairs.a[p];
       const double reach = w.radius[s] + w.radius[q];
@@ -62,7 +63,7 @@ void collide_sphere_polyhedron(World& w, const std::vector<ShapeTemplate>& templ
       const ShapeTemplate& ts = templates[w.template_index[s]];
       const PolyhedronView vq = polyhedron_view(w, templates[w.template_index[q]], q);
       const ContactCoefficients& coeff = table.between(w.template_index[s], w.template_index[q]);
-      const bool cluster = w.element_begin[s] != kNoElements;
+      const bool cluster = w.kind[s] == ShapeKind::kCluster;
       fresh.clear();
       Vec3 force_q = Vec3::Zero(), torque_s = Vec3::Zero(), torque_q = Vec3::Zero();
       int contacts = 0;

@@ -119,7 +119,7 @@ void collide_sphere_wall(World& world, const std::vector<Wall>& walls,
   const double max_fraction = guard.max_fraction();
   parallel.parallel_for(n, 128, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
-      if (world.vertex_begin[i] != kNoElements) continue;  // polyhedra: polyhedron_wall.cpp
+      if (world.kind[i] == ShapeKind::kPolyhedron) continue;  // polyhedron_wall.cpp
       WallSprings& springs = world.wall_springs[i];
       const std::uint32_t cand_begin = lists.wall_offset[i], cand_end = lists.wall_offset[i + 1];
       if (cand_begin == cand_end && springs.count == 0) {
@@ -128,7 +128,7 @@ void collide_sphere_wall(World& world, const std::vector<Wall>& walls,
         continue;
       }
       const ShapeTemplate& shape = templates[world.template_index[i]];
-      const bool cluster = world.element_begin[i] != kNoElements;
+      const bool cluster = world.kind[i] == ShapeKind::kCluster;
       const ContactCoefficients& coeff = table.with_wall(world.template_index[i]);
       // Copy out only the springs in use (see WallSpring).
       WallSpring old[kMaxWallContacts];

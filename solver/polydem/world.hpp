@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "polydem/common_plane.hpp"
+#include "polydem/scene.hpp"
 #include "polydem/types.hpp"
 
 namespace polydem {
@@ -92,12 +93,35 @@ struct WallSprings {
   std::array<WallSpring, kMaxWallContacts> items;
 };
 
+// One body's values, as the registry below moves them between the arrays and a record (insertion, and
+// later checkpoints).
+struct BodyRecord {
+  BodyId id = 0;
+  ShapeKind kind = ShapeKind::kSphere;
+  int template_index = 0;
+  double radius = 0.0;
+  double mass = 0.0;
+  double inv_mass = 0.0;
+  Vec3 inv_inertia = Vec3::Zero();
+  std::uint8_t rotates = 0;
+  Vec3 position = Vec3::Zero();
+  Quat orientation = Quat::Identity();
+  Vec3 velocity = Vec3::Zero();
+  Vec3 angular_velocity = Vec3::Zero();
+  Vec3 angular_momentum = Vec3::Zero();
+  Vec3 force = Vec3::Zero();
+  Vec3 torque = Vec3::Zero();
+  Vec3 contact_force = Vec3::Zero();
+  std::uint8_t discharged = 0;
+};
+
 struct World {
   double time = 0.0;  // s
   std::int64_t step = 0;
 
-  // Per-body state.
+  // Per-body state, one array per field (for_each_body_array lists them all).
   std::vector<BodyId> id;
+  std::vector<ShapeKind> kind;  // what the body is: decides its pair kinds (pair_kind.hpp)
   std::vector<int> template_index;
   std::vector<double> radius;            // m: bounding radius (the sphere radius for spheres)
   std::vector<double> mass;              // kg
@@ -113,6 +137,34 @@ struct World {
   std::vector<Vec3> torque;              // N m, about the centre of mass, world frame
   std::vector<Vec3> contact_force;       // N, contacts only (written to frames)
   std::vector<std::uint8_t> discharged;  // passed the orifice plane; booked in the ledger
+
+  // The registry of the per-body arrays: f(array, record field) for each, in a fixed order. Insertion,
+  // compaction (and checkpoints) walk it, so a new field is one array, one record field and one line here.
+  template <class F>
+  void for_each_body_array(F&& f) {
+    f(id, &BodyRecord::id), f(kind, &BodyRecord::kind), f(template_index, &BodyRecord::template_index);
+    f(radius, &BodyRecord::radius), f(mass, &BodyRecord::mass), f(inv_mass, &BodyRecord::inv_mass);
+    f(inv_inertia, &BodyRecord::inv_inertia), f(rotates, &BodyRecord::rotates);
+    f(position, &BodyRecord::position), f(orientation, &BodyRecord::orientation);
+    f(velocity, &BodyRecord::velocity), f(angular_velocity, &BodyRecord::angular_velocity);
+    f(angular_momentum, &BodyRecord::angular_momentum), f(force, &BodyRecord::force);
+    f(torque, &BodyRecord::torque), f(contact_force, &BodyRecord::contact_force);
+    f(discharged, &BodyRecord::discharged);
+  }
+  // Appends a body at the end of every array.
+  void append_body(const BodyRecord& b) {
+    for_each_body_array([&](auto& array, auto field) { array.push_back(b.*field); });
+  }
+  // Keeps the bodies whose keep flag is set, in order, in every array.
+  void compact_bodies(const std::vector<std::uint8_t>& keep) {
+    for_each_body_array([&](auto& array, auto) {
+      std::size_t out = 0;
+      for (std::size_t i = 0; i < array.size(); ++i) {
+        if (keep[i]) array[out++] = array[i];
+      }
+      array.resize(out);
+    });
+  }
 
   // World positions of the contact spheres of cluster bodies, refreshed after every drift:
   // element_begin[i] indexes element_position for a cluster body, kNoElements for others.
