@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
   for (int k = 0; k < steps; ++k) solver.step();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double n = static_cast<double>(solver.world().body_count());
-  const double pairs = static_cast<double>(solver.world().sphere_pairs.size());
+  const double pairs = static_cast<double>(solver.world().contacts.sphere_sphere.size());
   const polydem::StageProfile& p = solver.profile();
   std::printf(
       "contact-kernel threads=%d bodies=%.0f pairs=%.0f steps=%d particle_steps_per_s=%.4g "

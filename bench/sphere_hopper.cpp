@@ -68,8 +68,9 @@ int main(int argc, char** argv) {
     body_steps += static_cast<double>(solver.world().body_count());
     solver.step();
     const polydem::World& w = solver.world();
-    pair_evaluations += static_cast<double>(w.sphere_pairs.size());
-    for (const polydem::SubSprings& s : w.multi_pairs.springs) sub_contacts += s.count();
+    pair_evaluations += static_cast<double>(w.contacts.sphere_sphere.size());
+    for (const polydem::PointSprings& s : w.contacts.cluster.history)
+      sub_contacts += static_cast<double>(s.size());
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   rusage usage{};

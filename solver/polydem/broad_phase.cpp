@@ -142,78 +142,31 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
     for_each_partner(i, [&](std::uint32_t j) { emit(Candidate{static_cast<std::uint32_t>(i), j}); });
   });
 
-  // Split by pair kind, keeping the (a, b) order within each list: two spheres take the sphere kernel,
-  // two polyhedra the common-plane kernel, a polyhedron with a sphere or cluster the sphere-polyhedron
-  // kernel, and the rest (a cluster with a sphere or cluster) the multi-sphere kernel.
-  SpherePairs pairs;
-  MultiSpherePairs multi, sphere_polyhedron;
-  PolyhedronPairs polyhedra;
+  // Split by pair kind (pair_kind.hpp), keeping the (a, b) order within each list; the store carries the
+  // history of persisting pairs over.
+  PairCandidates by_kind;
   for (const auto [a, b] : candidates) {
-    const bool pa = world.kind[a] == ShapeKind::kPolyhedron, pb = world.kind[b] == ShapeKind::kPolyhedron;
-    if (pa && pb) {
-      polyhedra.a.push_back(a), polyhedra.b.push_back(b);
-    } else if (pa || pb) {
-      sphere_polyhedron.a.push_back(a), sphere_polyhedron.b.push_back(b);
-    } else if (world.kind[a] == ShapeKind::kSphere && world.kind[b] == ShapeKind::kSphere) {
-      pairs.a.push_back(a), pairs.b.push_back(b);
-    } else {
-      multi.a.push_back(a), multi.b.push_back(b);
-    }
+    CandidatePairs& list = by_kind[index_of(pair_kind(world.kind[a], world.kind[b]))];
+    list.a.push_back(a), list.b.push_back(b);
   }
-  pairs.spring.assign(pairs.size(), Vec3::Zero());
-  multi.springs.assign(multi.size(), SubSprings{});
-  sphere_polyhedron.springs.assign(sphere_polyhedron.size(), SubSprings{});
-  polyhedra.history.assign(polyhedra.size(), PolyhedronHistory{});
+  world.contacts.merge(std::move(by_kind));
 
-  // Carry the history of persisting pairs over: old and new lists are sorted by (a, b).
-  auto carry = [](const auto& old, auto& fresh, auto& old_history, auto& new_history) {
-    for (std::size_t p = 0, q = 0; p < old.size() && q < fresh.size();) {
-      const auto old_key = std::make_pair(old.a[p], old.b[p]);
-      const auto new_key = std::make_pair(fresh.a[q], fresh.b[q]);
-      if (old_key < new_key) {
-        ++p;
-      } else if (new_key < old_key) {
-        ++q;
-      } else {
-        new_history[q++] = old_history[p++];
-      }
-    }
-  };
-  carry(world.sphere_pairs, pairs, world.sphere_pairs.spring, pairs.spring);
-  carry(world.multi_pairs, multi, world.multi_pairs.springs, multi.springs);
-  carry(world.polyhedron_pairs, polyhedra, world.polyhedron_pairs.history, polyhedra.history);
-  carry(world.sphere_polyhedron_pairs, sphere_polyhedron, world.sphere_polyhedron_pairs.springs,
-        sphere_polyhedron.springs);
-  world.sphere_pairs = std::move(pairs);
-  world.multi_pairs = std::move(multi);
-  world.polyhedron_pairs = std::move(polyhedra);
-  world.sphere_polyhedron_pairs = std::move(sphere_polyhedron);
-
-  // Body -> contribution slots, in slot order: the lists are numbered one after the other (sphere,
-  // multi-sphere, polyhedron, sphere-polyhedron pairs), and pair q at list offset P owns slots
-  // 2 (P + q) for body a and 2 (P + q) + 1 for body b.
-  const auto for_each_list = [&](auto&& visit) {
-    std::size_t first = 0;
-    visit(world.sphere_pairs.a, world.sphere_pairs.b, first);
-    first += world.sphere_pairs.size();
-    visit(world.multi_pairs.a, world.multi_pairs.b, first);
-    first += world.multi_pairs.size();
-    visit(world.polyhedron_pairs.a, world.polyhedron_pairs.b, first);
-    first += world.polyhedron_pairs.size();
-    visit(world.sphere_polyhedron_pairs.a, world.sphere_polyhedron_pairs.b, first);
-  };
+  // Body -> force slots of its pairs, in slot order (SlotLayout).
+  const SlotLayout layout = world.contacts.slot_layout();
   lists_.pair_offset.assign(n + 1, 0);
-  for_each_list([&](const auto& a, const auto& b, std::size_t) {
-    for (std::size_t p = 0; p < a.size(); ++p) ++lists_.pair_offset[a[p] + 1], ++lists_.pair_offset[b[p] + 1];
+  world.contacts.for_each_pair_list([&](PairKind, const auto& list) {
+    for (std::size_t p = 0; p < list.size(); ++p)
+      ++lists_.pair_offset[list.a[p] + 1], ++lists_.pair_offset[list.b[p] + 1];
   });
   for (std::size_t i = 0; i < n; ++i) lists_.pair_offset[i + 1] += lists_.pair_offset[i];
   lists_.pair_refs.resize(lists_.pair_offset[n]);
   {
     std::vector<std::uint32_t> fill(lists_.pair_offset.begin(), lists_.pair_offset.end() - 1);
-    for_each_list([&](const auto& a, const auto& b, std::size_t first) {
-      for (std::size_t p = 0; p < a.size(); ++p) {
-        lists_.pair_refs[fill[a[p]]++] = static_cast<std::uint32_t>(2 * (first + p));
-        lists_.pair_refs[fill[b[p]]++] = static_cast<std::uint32_t>(2 * (first + p) + 1);
+    world.contacts.for_each_pair_list([&](PairKind k, const auto& list) {
+      const std::size_t first = layout.pair_slot(k);
+      for (std::size_t p = 0; p < list.size(); ++p) {
+        lists_.pair_refs[fill[list.a[p]]++] = static_cast<std::uint32_t>(first + 2 * p);
+        lists_.pair_refs[fill[list.b[p]]++] = static_cast<std::uint32_t>(first + 2 * p + 1);
       }
     });
   }

@@ -3,8 +3,9 @@
 // candidate. The lists stay valid until some body (or moving wall) has moved more than half the skin,
 // so most steps skip the grid entirely.
 //
-// Rebuild order is deterministic: pairs are emitted sorted by (a, b) whatever the thread count, and the
-// tangential springs of pairs that persist are carried over by a merge on that order.
+// Rebuild order is deterministic: pairs are emitted sorted by (a, b) whatever the thread count and sorted
+// into one list per pair kind (pair_kind.hpp); the contact store carries the history of pairs that
+// persist over by a merge on that order.
 #pragma once
 
 #include <cstdint>
@@ -22,7 +23,7 @@ struct WallTriangleRef {
 };
 
 struct NeighbourLists {
-  // Per body, the contribution slots of the pairs it takes part in (see rebuild for the numbering).
+  // Per body, the force slots of the pairs it takes part in (SlotLayout), in slot order.
   std::vector<std::uint32_t> pair_offset;
   std::vector<std::uint32_t> pair_refs;
   // Per body, the wall triangles within reach.

@@ -9,10 +9,13 @@
 
 namespace polydem {
 
+// Contacts deeper than this fraction of the smaller radius stop the run.
+inline constexpr double kMaxOverlapFraction = 0.25;
+
 class OverlapGuard {
  public:
   static constexpr std::uint64_t kNone = std::numeric_limits<std::uint64_t>::max();
-  explicit OverlapGuard(double max_fraction) : max_fraction_(max_fraction) {}
+  explicit OverlapGuard(double max_fraction = kMaxOverlapFraction) : max_fraction_(max_fraction) {}
   double max_fraction() const { return max_fraction_; }
   void report(std::uint64_t index) {
     std::uint64_t seen = first_.load(std::memory_order_relaxed);

@@ -48,23 +48,21 @@ struct PatchForce {
 
 // Weighted mean of the point forces (weights not all zero). `velocity_at(x)` is the velocity of b's
 // material minus a's at x. Springs are looked up by key in `old` and written to `fresh` (appended).
-template <class VelocityAt>
-PatchForce patch_force(const ContactCoefficients& coeff, const PatchPoint* points, int count,
-                       const Vec3& normal, double overlap, const Vec3& centre_a, const Vec3& centre_b,
-                       const VelocityAt& velocity_at, const std::vector<PointSpring>& old,
-                       std::vector<PointSpring>& fresh, double dt) {
+template <class Law, class VelocityAt>
+PatchForce patch_force(const typename Law::Coefficients& coeff, const PatchPoint* points, int count,
+                       const Vec3& normal, double overlap, double radius, const Vec3& centre_a,
+                       const Vec3& centre_b, const VelocityAt& velocity_at,
+                       const std::vector<PointSpring>& old, std::vector<PointSpring>& fresh, double dt) {
   double total = 0.0;
   for (int i = 0; i < count; ++i) total += points[i].weight;
   PatchForce out{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
   for (int i = 0; i < count; ++i) {
     const PatchPoint& p = points[i];
-    Vec3 spring = Vec3::Zero();
-    for (const PointSpring& s : old) {
-      if (s.key == p.key) spring = s.spring;
-    }
+    Vec3 spring = find_spring(old.data(), old.size(), p.key);
     const Vec3 rel = velocity_at(p.position);
     Vec3 f;
-    contact_force(coeff, normal.data(), overlap, rel.data(), spring.data(), dt, f.data());
+    Law::force(coeff, ContactKinematics{normal.data(), overlap, rel.data(), radius}, spring.data(), dt,
+               f.data());
     fresh.push_back(PointSpring{p.key, spring});
     if (p.weight == 0.0) continue;
     f *= p.weight / total;

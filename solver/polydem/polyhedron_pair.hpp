@@ -15,30 +15,12 @@
 // tipping.
 #pragma once
 
-#include <vector>
-
-#include "polydem/contact_table.hpp"
-#include "polydem/overlap_guard.hpp"
-#include "polydem/parallel.hpp"
-#include "polydem/scene.hpp"
-#include "polydem/sphere_sphere.hpp"
-#include "polydem/world.hpp"
+#include "polydem/pair_kernel.hpp"
 
 namespace polydem {
 
-// Work counters of the polyhedron kernels, summed over a run (for the profile and the benchmarks).
-struct PolyhedronWork {
-  std::int64_t candidates = 0;      // pairs (body-triangle pairs) tested past the bounding spheres
-  std::int64_t plane_queries = 0;   // common-plane searches (the rest were apart along the last plane)
-  std::int64_t touching = 0;        // of which found an overlap
-  std::int64_t contact_points = 0;  // points over the touching pairs
-};
-
-// Writes slots out[2p] (body a) and out[2p + 1] (body b) for every pair p of world.polyhedron_pairs.
-// Pairs deeper than the guard's fraction of the smaller bounding radius are reported by pair index.
-void collide_polyhedron_pairs(World& world, const std::vector<ShapeTemplate>& templates,
-                              const ContactTable& table, const PolyhedronContact& settings, MultiContact mode,
-                              double dt, const Parallelism& parallel, BodyContribution* out,
-                              OverlapGuard& guard, PolyhedronWork& work);
+// PairKind::kPolyhedronPair. Pairs deeper than the guard's fraction of the smaller bounding radius are
+// reported by pair index.
+LawKernels polyhedron_pair_kernels();
 
 }  // namespace polydem

@@ -19,43 +19,12 @@
 // orifice rim); the overlap guard stops runs long before a vertex could pass through a prism.
 #pragma once
 
-#include <array>
-#include <memory>
-#include <vector>
-
-#include "polydem/broad_phase.hpp"
-#include "polydem/contact_table.hpp"
-#include "polydem/overlap_guard.hpp"
-#include "polydem/parallel.hpp"
-#include "polydem/polyhedron_pair.hpp"
-#include "polydem/scene.hpp"
-#include "polydem/world.hpp"
+#include "polydem/pair_kernel.hpp"
 
 namespace polydem {
 
-struct WallPrism {
-  std::shared_ptr<const PolyhedronShape> shape;
-  std::vector<Vec3> rest_vertices;  // m, world positions at zero wall offset, in shape vertex order
-  Vec3 centroid = Vec3::Zero();     // m, the shape's body origin at zero offset
-  Mat3 rotation = Mat3::Identity();
-  Vec3 normal = Vec3::UnitZ();   // the wall triangle's unit normal (towards the bodies)
-  std::array<Vec3, 3> triangle;  // m, the wall triangle at zero offset
-  int facet = 0;
-  std::uint64_t key_salt = 0;         // wall << 18 | triangle, for point-spring keys
-  std::vector<char> interior_vertex;  // per shape vertex: inside the facet, not on its boundary
-  std::vector<char> interior_edge;    // per shape edge: an edge between two triangles of the facet
-};
-
-// [wall][triangle]
-using WallPrisms = std::vector<std::vector<WallPrism>>;
-
-WallPrisms build_wall_prisms(const std::vector<Wall>& walls, double depth);
-
-// Writes force[i], torque[i] of every polyhedron body (other bodies are left alone).
-void collide_polyhedron_wall(World& world, const WallPrisms& prisms,
-                             const std::vector<ShapeTemplate>& templates, const NeighbourLists& lists,
-                             const ContactTable& table, const PolyhedronContact& settings, MultiContact mode,
-                             double dt, const Parallelism& parallel, std::vector<Vec3>& force,
-                             std::vector<Vec3>& torque, OverlapGuard& guard, PolyhedronWork& work);
+// PairKind::kPolyhedronWall: writes the slot of every polyhedron body (other bodies are left alone).
+// Bodies deeper than the guard's fraction of their bounding radius are reported by array index.
+LawKernels polyhedron_wall_kernels();
 
 }  // namespace polydem

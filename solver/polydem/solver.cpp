@@ -8,48 +8,18 @@
 #include "polydem/body_pose.hpp"
 #include "polydem/error.hpp"
 #include "polydem/integrator.hpp"
-#include "polydem/multi_sphere.hpp"
-#include "polydem/sphere_polyhedron.hpp"
 #include "polydem/sphere_wall.hpp"
 
 namespace polydem {
 
-namespace {
-
-template <class T>
-void compact(std::vector<T>& v, const std::vector<std::uint8_t>& keep) {
-  std::size_t out = 0;
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (keep[i]) v[out++] = v[i];
-  }
-  v.resize(out);
-}
-
-// Drops the pairs that lost a body and renumbers the rest, keeping their order and history.
-template <class Pairs, class History>
-void remap_pairs(Pairs& pairs, History& history, const std::vector<std::uint8_t>& keep,
-                 const std::vector<std::uint32_t>& new_index) {
-  std::size_t out = 0;
-  for (std::size_t p = 0; p < pairs.size(); ++p) {
-    if (!keep[pairs.a[p]] || !keep[pairs.b[p]]) continue;
-    pairs.a[out] = new_index[pairs.a[p]];
-    pairs.b[out] = new_index[pairs.b[p]];
-    if (out != p) history[out] = std::move(history[p]);  // no self-move: it may empty a vector
-    ++out;
-  }
-  pairs.a.resize(out), pairs.b.resize(out), history.resize(out);
-}
-
-}  // namespace
-
 Solver::Solver(Scene scene, int threads)
-    : scene_(std::move(scene)), parallel_(threads), table_(scene_), broad_phase_(scene_) {
+    : scene_(std::move(scene)), parallel_(threads), tables_(scene_), broad_phase_(scene_) {
   shortest_contact_ = check_time_step(scene_);
 
   World& w = world_;
-  polyhedra_ = std::any_of(scene_.templates.begin(), scene_.templates.end(),
-                           [](const ShapeTemplate& t) { return t.kind == ShapeKind::kPolyhedron; });
-  if (polyhedra_) wall_prisms_ = build_wall_prisms(scene_.walls, wall_prism_depth(scene_));
+  const bool polyhedra = std::any_of(scene_.templates.begin(), scene_.templates.end(),
+                                     [](const ShapeTemplate& t) { return t.kind == ShapeKind::kPolyhedron; });
+  if (polyhedra) wall_prisms_ = build_wall_prisms(scene_.walls, wall_prism_depth(scene_));
   for (const BodyInit& b : scene_.bodies) append_body(b);
   std::int64_t poured_ng = 0;
   for (const InsertionBatch& batch : scene_.insertions) {
@@ -114,11 +84,7 @@ void Solver::append_body(const BodyInit& b) {
   const Mat3 rot = r.orientation.toRotationMatrix();
   r.angular_momentum = rot * t.principal_inertia.cwiseProduct(rot.transpose() * b.angular_velocity);
   w.append_body(r);
-  w.wall_springs.push_back(WallSprings{});
-  if (polyhedra_) {
-    w.wall_planes.push_back(WallPlanes{});
-    w.wall_point_springs.emplace_back();
-  }
+  w.contacts.add_bodies(1);
   w.initial_mass_ng += mass_to_ng(t.mass);
 }
 
@@ -237,15 +203,10 @@ void Solver::remove_sunk_bodies() {
   }
   World& w = world_;
   w.compact_bodies(keep);
-  compact(w.wall_springs, keep), compact(w.wall_planes, keep), compact(w.wall_point_springs, keep);
+  // Pairs with a removed body go; the rest keep their history under the new indices.
+  w.contacts.remap(keep, new_index);
   assign_poses(w, scene_.templates);
   pose_bodies(w, scene_.templates, parallel_);
-
-  // Pairs with a removed body go; the rest keep their history under the new indices.
-  remap_pairs(w.sphere_pairs, w.sphere_pairs.spring, keep, new_index);
-  remap_pairs(w.multi_pairs, w.multi_pairs.springs, keep, new_index);
-  remap_pairs(w.polyhedron_pairs, w.polyhedron_pairs.history, keep, new_index);
-  remap_pairs(w.sphere_polyhedron_pairs, w.sphere_polyhedron_pairs.springs, keep, new_index);
   broad_phase_.invalidate();
 }
 
@@ -256,58 +217,27 @@ void Solver::update_neighbours() {
   ++profile_.neighbour_rebuilds;
 }
 
+// Every pair kind in registry order (pair_kind.hpp), each kernel into its range of the force slots; the
+// first contact too deep in a kind stops the run before the next kind runs.
 void Solver::collide() {
-  const double dt = scene_.time_step;
   World& w = world_;
-  const std::size_t sphere_pairs = w.sphere_pairs.size(), multi_pairs = w.multi_pairs.size(),
-                    polyhedron_pairs = w.polyhedron_pairs.size();
-  {
-    StageTimer t(profile_.sphere_sphere);
-    collide_sphere_sphere(w, table_, dt, parallel_, pair_contributions_, pair_guard_);
+  layout_ = w.contacts.slot_layout();
+  contributions_.resize(layout_.slot_count());
+  const StepContext ctx{scene_, tables_, broad_phase_.lists(), wall_prisms_, parallel_, scene_.time_step};
+  for (const PairKindInfo& kind : pair_kinds()) {
+    const int k = index_of(kind.kind);
+    const bool walls = is_wall_kind(kind.kind);
+    KernelOutput out{contributions_.data() + (walls ? layout_.wall_slot() : layout_.pair_slot(kind.kind)),
+                     guards_[k], work_[k]};
+    const ContactModel& model = walls ? scene_.particle_wall : scene_.particle_particle;
+    {
+      StageTimer t(profile_.*kind.profile);
+      kind.collide[law_index(model.law)](w, ctx, out);
+    }
+    const std::uint64_t first = guards_[k].first();
+    if (first != OverlapGuard::kNone)
+      fail_overlap(walls ? first : w.contacts.first_body(kind.kind, first), kind.partner);
   }
-  if (pair_guard_.first() != OverlapGuard::kNone)
-    fail_overlap(w.sphere_pairs.a[pair_guard_.first()], "another sphere");
-  // Contribution slots follow the broad phase's numbering: the lists one after the other.
-  pair_contributions_.resize(
-      2 * (sphere_pairs + multi_pairs + polyhedron_pairs + w.sphere_polyhedron_pairs.size()));
-  BodyContribution* slots = pair_contributions_.data();
-  {
-    StageTimer t(profile_.multi_sphere);
-    collide_multi_sphere(w, scene_.templates, table_, scene_.multi_contact, dt, parallel_,
-                         slots + 2 * sphere_pairs, multi_guard_);
-  }
-  if (multi_guard_.first() != OverlapGuard::kNone)
-    fail_overlap(w.multi_pairs.a[multi_guard_.first()], "another body");
-  {
-    StageTimer t(profile_.polyhedron);
-    collide_polyhedron_pairs(w, scene_.templates, table_, scene_.polyhedron_contact, scene_.multi_contact, dt,
-                             parallel_, slots + 2 * (sphere_pairs + multi_pairs), polyhedron_guard_,
-                             polyhedron_pair_work_);
-  }
-  if (polyhedron_guard_.first() != OverlapGuard::kNone)
-    fail_overlap(w.polyhedron_pairs.a[polyhedron_guard_.first()], "another polyhedron");
-  {
-    StageTimer t(profile_.sphere_polyhedron);
-    collide_sphere_polyhedron(w, scene_.templates, table_, scene_.multi_contact, dt, parallel_,
-                              slots + 2 * (sphere_pairs + multi_pairs + polyhedron_pairs),
-                              sphere_polyhedron_guard_);
-  }
-  if (sphere_polyhedron_guard_.first() != OverlapGuard::kNone)
-    fail_overlap(w.sphere_polyhedron_pairs.a[sphere_polyhedron_guard_.first()], "another body");
-  {
-    StageTimer t(profile_.sphere_wall);
-    collide_sphere_wall(w, scene_.walls, scene_.templates, broad_phase_.lists(), table_, scene_.multi_contact,
-                        dt, parallel_, wall_force_, wall_torque_, wall_guard_);
-  }
-  if (wall_guard_.first() != OverlapGuard::kNone) fail_overlap(wall_guard_.first(), "a wall");
-  {
-    StageTimer t(profile_.polyhedron_wall);
-    collide_polyhedron_wall(w, wall_prisms_, scene_.templates, broad_phase_.lists(), table_,
-                            scene_.polyhedron_contact, scene_.multi_contact, dt, parallel_, wall_force_,
-                            wall_torque_, polyhedron_wall_guard_, polyhedron_wall_work_);
-  }
-  if (polyhedron_wall_guard_.first() != OverlapGuard::kNone)
-    fail_overlap(polyhedron_wall_guard_.first(), "a wall");
 }
 
 void Solver::fail_overlap(std::size_t body, const char* what) const {
@@ -323,15 +253,16 @@ void Solver::gather_forces() {
   StageTimer t(profile_.gather);
   const NeighbourLists& lists = broad_phase_.lists();
   const Vec3 g = scene_.gravity;
-  const BodyContribution* contributions = pair_contributions_.data();
+  const BodyContribution* contributions = contributions_.data();
+  const BodyContribution* wall = contributions + layout_.wall_slot();
   const std::uint32_t* offsets = lists.pair_offset.data();
   const std::uint32_t* refs = lists.pair_refs.data();
   World& w = world_;
   parallel_.parallel_for(
-      w.body_count(), 512, [&, contributions, offsets, refs](std::size_t begin, std::size_t end) {
+      w.body_count(), 512, [&, contributions, wall, offsets, refs](std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end; ++i) {
-          double fx = wall_force_[i].x(), fy = wall_force_[i].y(), fz = wall_force_[i].z();
-          double tx = wall_torque_[i].x(), ty = wall_torque_[i].y(), tz = wall_torque_[i].z();
+          double fx = wall[i].force.x(), fy = wall[i].force.y(), fz = wall[i].force.z();
+          double tx = wall[i].torque.x(), ty = wall[i].torque.y(), tz = wall[i].torque.z();
           for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
             const BodyContribution& c = contributions[refs[k]];
             fx += c.force.x(), fy += c.force.y(), fz += c.force.z();

@@ -8,18 +8,14 @@
 #include "polydem/broad_phase.hpp"
 #include "polydem/contact_table.hpp"
 #include "polydem/overlap_guard.hpp"
+#include "polydem/pair_kernel.hpp"
 #include "polydem/parallel.hpp"
-#include "polydem/polyhedron_pair.hpp"
-#include "polydem/polyhedron_wall.hpp"
 #include "polydem/profile.hpp"
 #include "polydem/scene.hpp"
-#include "polydem/sphere_sphere.hpp"
+#include "polydem/wall_prism.hpp"
 #include "polydem/world.hpp"
 
 namespace polydem {
-
-// Contacts deeper than this fraction of the smaller radius stop the run.
-inline constexpr double kMaxOverlapFraction = 0.25;
 
 struct HopperMass {
   std::int64_t in_hopper_ng = 0;
@@ -42,8 +38,9 @@ class Solver {
   StageProfile& profile() { return profile_; }
   // Common-plane queries, touching contacts and contact points so far: polyhedron pairs, and polyhedron
   // contacts with wall triangles (queries per triangle, contacts per facet group).
-  const PolyhedronWork& polyhedron_pair_work() const { return polyhedron_pair_work_; }
-  const PolyhedronWork& polyhedron_wall_work() const { return polyhedron_wall_work_; }
+  const ContactWork& polyhedron_pair_work() const { return work_[index_of(PairKind::kPolyhedronPair)]; }
+  const ContactWork& polyhedron_wall_work() const { return work_[index_of(PairKind::kPolyhedronWall)]; }
+  const ContactWork& work(PairKind kind) const { return work_[index_of(kind)]; }
   int threads() const { return parallel_.threads(); }
   double shortest_contact_time() const { return shortest_contact_; }
   double speed_bound() const { return max_speed_; }
@@ -69,23 +66,17 @@ class Solver {
 
   Scene scene_;
   Parallelism parallel_;
-  ContactTable table_;
+  ContactTables tables_;
   BroadPhase broad_phase_;
   World world_;
   StageProfile profile_;
   double shortest_contact_ = 0.0;
   double max_speed_ = 0.0;
-  bool polyhedra_ = false;  // the scene has polyhedron templates: bodies carry wall planes
-  WallPrisms wall_prisms_;
-  PolyhedronWork polyhedron_pair_work_, polyhedron_wall_work_;
-  std::vector<BodyContribution> pair_contributions_;
-  std::vector<Vec3> wall_force_, wall_torque_;
-  OverlapGuard pair_guard_{kMaxOverlapFraction};
-  OverlapGuard wall_guard_{kMaxOverlapFraction};
-  OverlapGuard multi_guard_{kMaxOverlapFraction};
-  OverlapGuard polyhedron_guard_{kMaxOverlapFraction};
-  OverlapGuard sphere_polyhedron_guard_{kMaxOverlapFraction};
-  OverlapGuard polyhedron_wall_guard_{kMaxOverlapFraction};
+  WallPrisms wall_prisms_;  // built when the scene has polyhedra
+  SlotLayout layout_;       // of the contact store at the last collide
+  std::vector<BodyContribution> contributions_;
+  std::array<OverlapGuard, kPairKindCount> guards_;
+  std::array<ContactWork, kPairKindCount> work_;
 };
 
 }  // namespace polydem

@@ -24,8 +24,9 @@ struct SphereContactForce {
 };
 
 // Returns false (and leaves `out` alone) when the spheres do not touch.
-inline bool sphere_contact(const SphereState& a, const SphereState& b, const ContactCoefficients& c,
-                           double* spring, double dt, SphereContactForce& out) {
+template <class Law>
+bool sphere_contact(const SphereState& a, const SphereState& b, const typename Law::Coefficients& c,
+                    double* spring, double dt, SphereContactForce& out) {
   const double dx = b.center[0] - a.center[0];
   const double dy = b.center[1] - a.center[1];
   const double dz = b.center[2] - a.center[2];
@@ -44,7 +45,7 @@ inline bool sphere_contact(const SphereState& a, const SphereState& b, const Con
       vb[1] - va[1] - rb * (wb[2] * n[0] - wb[0] * n[2]) - ra * (wa[2] * n[0] - wa[0] * n[2]),
       vb[2] - va[2] - rb * (wb[0] * n[1] - wb[1] * n[0]) - ra * (wa[0] * n[1] - wa[1] * n[0])};
   double* f = out.force;
-  contact_force(c, n, out.overlap, rel, spring, dt, f);
+  Law::force(c, ContactKinematics{n, out.overlap, rel, ra * rb / reach}, spring, dt, f);
   // Torques about the centres: (r_a n) x (-f) and (-r_b n) x f.
   const double cx = n[1] * f[2] - n[2] * f[1], cy = n[2] * f[0] - n[0] * f[2], cz = n[0] * f[1] - n[1] * f[0];
   out.torque_a[0] = -ra * cx, out.torque_a[1] = -ra * cy, out.torque_a[2] = -ra * cz;

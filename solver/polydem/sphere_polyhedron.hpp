@@ -8,14 +8,8 @@
 // spheres, as cluster pairs do (multi_sphere.hpp).
 #pragma once
 
-#include <vector>
-
-#include "polydem/contact_table.hpp"
-#include "polydem/overlap_guard.hpp"
-#include "polydem/parallel.hpp"
-#include "polydem/scene.hpp"
-#include "polydem/sphere_sphere.hpp"
-#include "polydem/world.hpp"
+#include "polydem/common_plane.hpp"
+#include "polydem/pair_kernel.hpp"
 
 namespace polydem {
 
@@ -28,10 +22,7 @@ struct PolyhedronDistance {
 };
 PolyhedronDistance distance_to_polyhedron(const PolyhedronView& body, const Vec3& x);
 
-// Writes slots out[2p] (body a) and out[2p + 1] (body b) for every pair p of
-// world.sphere_polyhedron_pairs. Pairs deeper than the guard's fraction are reported by pair index.
-void collide_sphere_polyhedron(World& world, const std::vector<ShapeTemplate>& templates,
-                               const ContactTable& table, MultiContact mode, double dt,
-                               const Parallelism& parallel, BodyContribution* out, OverlapGuard& guard);
+// PairKind::kSpherePolyhedron. Pairs deeper than the guard's fraction are reported by pair index.
+LawKernels sphere_polyhedron_kernels();
 
 }  // namespace polydem

@@ -10,6 +10,7 @@ namespace {
 
 // Everything the kernel reads and writes, passed by value so the loop keeps the pointers in registers
 // (captured by reference, they were reloaded after every store).
+template <class Law>
 struct PairKernel {
   const std::uint32_t* a;
   const std::uint32_t* b;
@@ -20,13 +21,14 @@ struct PairKernel {
   const int* templ;
   Vec3* spring;
   BodyContribution* contribution;
-  const ContactTable* table;
+  const ContactTable<Law>* table;
   OverlapGuard* guard;
   double max_fraction;
   double dt;
 };
 
-void evaluate_pairs(const PairKernel k, std::size_t begin, std::size_t end) {
+template <class Law>
+void evaluate_pairs(const PairKernel<Law> k, std::size_t begin, std::size_t end) {
   for (std::size_t p = begin; p < end; ++p) {
     const std::uint32_t a = k.a[p], b = k.b[p];
     BodyContribution& on_a = k.contribution[2 * p];
@@ -34,7 +36,7 @@ void evaluate_pairs(const PairKernel k, std::size_t begin, std::size_t end) {
     const SphereState sa{k.position[a].data(), k.velocity[a].data(), k.omega[a].data(), k.radius[a]};
     const SphereState sb{k.position[b].data(), k.velocity[b].data(), k.omega[b].data(), k.radius[b]};
     SphereContactForce c;
-    if (!sphere_contact(sa, sb, k.table->between(k.templ[a], k.templ[b]), k.spring[p].data(), k.dt, c)) {
+    if (!sphere_contact<Law>(sa, sb, k.table->between(k.templ[a], k.templ[b]), k.spring[p].data(), k.dt, c)) {
       k.spring[p].setZero();
       on_a.force.setZero();
       on_a.torque.setZero();
@@ -50,28 +52,34 @@ void evaluate_pairs(const PairKernel k, std::size_t begin, std::size_t end) {
   }
 }
 
+struct SphereSphere {
+  template <class Law>
+  static void collide(World& world, const StepContext& ctx, KernelOutput& out) {
+    PairList<Vec3>& pairs = world.contacts.sphere_sphere;
+    // Scalar code on purpose, see contact_law.hpp.
+    const PairKernel<Law> kernel{pairs.a.data(),
+                                 pairs.b.data(),
+                                 world.position.data(),
+                                 world.velocity.data(),
+                                 world.angular_velocity.data(),
+                                 world.radius.data(),
+                                 world.template_index.data(),
+                                 pairs.history.data(),
+                                 out.slots,
+                                 &ctx.tables.get<Law>(),
+                                 &out.guard,
+                                 out.guard.max_fraction(),
+                                 ctx.dt};
+    ctx.parallel.parallel_for(pairs.size(), 512, [kernel](std::size_t begin, std::size_t end) {
+      evaluate_pairs(kernel, begin, end);
+    });
+  }
+};
+
 }  // namespace
 
-void collide_sphere_sphere(World& world, const ContactTable& table, double dt, const Parallelism& parallel,
-                           std::vector<BodyContribution>& out, OverlapGuard& guard) {
-  SpherePairs& pairs = world.sphere_pairs;
-  out.resize(2 * pairs.size());
-  // Scalar code on purpose, see contact_law.hpp.
-  const PairKernel kernel{pairs.a.data(),
-                          pairs.b.data(),
-                          world.position.data(),
-                          world.velocity.data(),
-                          world.angular_velocity.data(),
-                          world.radius.data(),
-                          world.template_index.data(),
-                          pairs.spring.data(),
-                          out.data(),
-                          &table,
-                          &guard,
-                          guard.max_fraction(),
-                          dt};
-  parallel.parallel_for(pairs.size(), 512,
-                        [kernel](std::size_t begin, std::size_t end) { evaluate_pairs(kernel, begin, end); });
+LawKernels sphere_sphere_kernels() {
+  return law_kernels<SphereSphere>();
 }
 
 }  // namespace polydem

@@ -107,100 +107,101 @@ bool shadowed(const std::vector<Wall>& walls, const Touch* touches, int count, i
   return false;
 }
 
+struct SphereWall {
+  template <class Law>
+  static void collide(World& world, const StepContext& ctx, KernelOutput& result) {
+    const std::vector<Wall>& walls = ctx.scene.walls;
+    const std::vector<ShapeTemplate>& templates = ctx.scene.templates;
+    const NeighbourLists& lists = ctx.lists;
+    const ContactTable<Law>& table = ctx.tables.get<Law>();
+    const MultiContact mode = ctx.scene.multi_contact;
+    const double dt = ctx.dt;
+    BodyContribution* out = result.slots;
+    OverlapGuard& guard = result.guard;
+    const std::size_t n = world.body_count();
+    const double max_fraction = guard.max_fraction();
+    ctx.parallel.parallel_for(n, 128, [&](std::size_t begin, std::size_t end) {
+      thread_local PointSprings old;
+      for (std::size_t i = begin; i < end; ++i) {
+        if (world.kind[i] == ShapeKind::kPolyhedron) continue;  // polyhedron_wall.cpp
+        PointSprings& springs = world.contacts.wall[i].springs;
+        const std::uint32_t cand_begin = lists.wall_offset[i], cand_end = lists.wall_offset[i + 1];
+        if (cand_begin == cand_end && springs.empty()) {
+          out[i] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
+          continue;
+        }
+        const ShapeTemplate& shape = templates[world.template_index[i]];
+        const bool cluster = world.kind[i] == ShapeKind::kCluster;
+        const typename Law::Coefficients& coeff = table.with_wall(world.template_index[i]);
+        // The previous springs are read from a copy; the new ones replace them.
+        old.assign(springs.begin(), springs.end());
+        springs.clear();
+        // Spheres: every touch adds. Clusters: per wall, the mean over its contact points (eqs. 3-4).
+        Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+        Vec3 wall_force[kMaxWalls], wall_torque[kMaxWalls];
+        int wall_contacts[kMaxWalls];
+        if (cluster) std::fill_n(wall_contacts, walls.size(), 0);
+        for (std::size_t k = 0; k < shape.sphere_radii.size(); ++k) {
+          const bool at_center = shape.sphere_centers[k].isZero(0.0);
+          const Vec3& p = cluster ? world.element_position[world.element_begin[i] + k] : world.position[i];
+          const double r = shape.sphere_radii[k];
+          const Vec3 velocity =
+              at_center ? world.velocity[i]
+                        : Vec3(world.velocity[i] + world.angular_velocity[i].cross(p - world.position[i]));
+          Touch touches[32];
+          const int count = find_touches(world, walls, lists, i, p, r, touches);
+          for (int m = 0; m < count; ++m) {
+            const Touch& tm = touches[m];
+            if (shadowed(walls, touches, count, m)) continue;
+            const double dist = std::sqrt(tm.dist_sq);
+            const Vec3 normal =
+                dist > 1e-12 * r ? Vec3((p - tm.point) / dist) : walls[tm.wall].normals[tm.triangle];
+            const double overlap = r - dist;
+            if (overlap > max_fraction * r) guard.report(i);
+            const std::uint64_t key = tm.key | (static_cast<std::uint64_t>(k) << 56);
+            Vec3 spring = find_spring(old.data(), old.size(), key);
+            const Vec3 v_contact = velocity + world.angular_velocity[i].cross(-r * normal);
+            const Vec3 relative = v_contact - world.wall_velocity[tm.wall];
+            Vec3 fc;
+            Law::force(coeff, ContactKinematics{normal.data(), overlap, relative.data(), r}, spring.data(),
+                       dt, fc.data());
+            Vec3 tc = (-r * normal).cross(fc);
+            springs.push_back(PointSpring{key, spring});
+            if (!cluster) {
+              f += fc;
+              t += tc;
+              continue;
+            }
+            if (!at_center) tc += (p - world.position[i]).cross(fc);
+            int& c = wall_contacts[tm.wall];
+            wall_force[tm.wall] = c == 0 ? fc : Vec3(wall_force[tm.wall] + fc);
+            wall_torque[tm.wall] = c == 0 ? tc : Vec3(wall_torque[tm.wall] + tc);
+            ++c;
+          }
+        }
+        if (cluster) {
+          for (std::size_t w = 0; w < walls.size(); ++w) {
+            const int c = wall_contacts[w];
+            if (c == 0) continue;
+            if (mode == MultiContact::kMean && c > 1) {
+              f += wall_force[w] * (1.0 / c);
+              t += wall_torque[w] * (1.0 / c);
+            } else {
+              f += wall_force[w];
+              t += wall_torque[w];
+            }
+          }
+        }
+        out[i] = BodyContribution{f, t};
+      }
+    });
+  }
+};
+
 }  // namespace
 
-void collide_sphere_wall(World& world, const std::vector<Wall>& walls,
-                         const std::vector<ShapeTemplate>& templates, const NeighbourLists& lists,
-                         const ContactTable& table, MultiContact mode, double dt, const Parallelism& parallel,
-                         std::vector<Vec3>& force, std::vector<Vec3>& torque, OverlapGuard& guard) {
-  const std::size_t n = world.body_count();
-  force.resize(n);
-  torque.resize(n);
-  const double max_fraction = guard.max_fraction();
-  parallel.parallel_for(n, 128, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      if (world.kind[i] == ShapeKind::kPolyhedron) continue;  // polyhedron_wall.cpp
-      WallSprings& springs = world.wall_springs[i];
-      const std::uint32_t cand_begin = lists.wall_offset[i], cand_end = lists.wall_offset[i + 1];
-      if (cand_begin == cand_end && springs.count == 0) {
-        force[i] = Vec3::Zero();
-        torque[i] = Vec3::Zero();
-        continue;
-      }
-      const ShapeTemplate& shape = templates[world.template_index[i]];
-      const bool cluster = world.kind[i] == ShapeKind::kCluster;
-      const ContactCoefficients& coeff = table.with_wall(world.template_index[i]);
-      // Copy out only the springs in use (see WallSpring).
-      WallSpring old[kMaxWallContacts];
-      const int old_count = springs.count;
-      std::copy_n(springs.items.begin(), old_count, old);
-      WallSprings& next = springs;
-      next.count = 0;
-      // Spheres: every touch adds. Clusters: per wall, the mean over its contact points (eqs. 3-4).
-      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-      Vec3 wall_force[kMaxWalls], wall_torque[kMaxWalls];
-      int wall_contacts[kMaxWalls];
-      if (cluster) std::fill_n(wall_contacts, walls.size(), 0);
-      for (std::size_t k = 0; k < shape.sphere_radii.size(); ++k) {
-        const bool at_center = shape.sphere_centers[k].isZero(0.0);
-        const Vec3& p = cluster ? world.element_position[world.element_begin[i] + k] : world.position[i];
-        const double r = shape.sphere_radii[k];
-        const Vec3 velocity =
-            at_center ? world.velocity[i]
-                      : Vec3(world.velocity[i] + world.angular_velocity[i].cross(p - world.position[i]));
-        Touch touches[32];
-        const int count = find_touches(world, walls, lists, i, p, r, touches);
-        for (int m = 0; m < count; ++m) {
-          const Touch& tm = touches[m];
-          if (shadowed(walls, touches, count, m)) continue;
-          const double dist = std::sqrt(tm.dist_sq);
-          const Vec3 normal =
-              dist > 1e-12 * r ? Vec3((p - tm.point) / dist) : walls[tm.wall].normals[tm.triangle];
-          const double overlap = r - dist;
-          if (overlap > max_fraction * r) guard.report(i);
-          const std::uint64_t key = tm.key | (static_cast<std::uint64_t>(k) << 56);
-          Vec3 spring = Vec3::Zero();
-          for (int s = 0; s < old_count; ++s) {
-            if (old[s].key == key) spring = old[s].spring;
-          }
-          const Vec3 v_contact = velocity + world.angular_velocity[i].cross(-r * normal);
-          const Vec3 relative = v_contact - world.wall_velocity[tm.wall];
-          Vec3 fc;
-          contact_force(coeff, normal.data(), overlap, relative.data(), spring.data(), dt, fc.data());
-          Vec3 tc = (-r * normal).cross(fc);
-          if (next.count == kMaxWallContacts)
-            throw SimulationError("body " + std::to_string(world.id[i]) + " has more than " +
-                                  std::to_string(kMaxWallContacts) + " wall contacts");
-          next.items[next.count++] = WallSpring{key, spring};
-          if (!cluster) {
-            f += fc;
-            t += tc;
-            continue;
-          }
-          if (!at_center) tc += (p - world.position[i]).cross(fc);
-          int& c = wall_contacts[tm.wall];
-          wall_force[tm.wall] = c == 0 ? fc : Vec3(wall_force[tm.wall] + fc);
-          wall_torque[tm.wall] = c == 0 ? tc : Vec3(wall_torque[tm.wall] + tc);
-          ++c;
-        }
-      }
-      if (cluster) {
-        for (std::size_t w = 0; w < walls.size(); ++w) {
-          const int c = wall_contacts[w];
-          if (c == 0) continue;
-          if (mode == MultiContact::kMean && c > 1) {
-            f += wall_force[w] * (1.0 / c);
-            t += wall_torque[w] * (1.0 / c);
-          } else {
-            f += wall_force[w];
-            t += wall_torque[w];
-          }
-        }
-      }
-      force[i] = f;
-      torque[i] = t;
-    }
-  });
+LawKernels sphere_wall_kernels() {
+  return law_kernels<SphereWall>();
 }
 
 }  // namespace polydem

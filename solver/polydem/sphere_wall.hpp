@@ -10,26 +10,17 @@
 // spring is keyed by wall and feature, so it survives moving across the triangles of a facet.
 #pragma once
 
-#include <vector>
-
-#include "polydem/broad_phase.hpp"
-#include "polydem/contact_table.hpp"
-#include "polydem/overlap_guard.hpp"
-#include "polydem/parallel.hpp"
-#include "polydem/world.hpp"
+#include "polydem/pair_kernel.hpp"
 
 namespace polydem {
 
 // At most this many walls in a scene (per-wall accumulators of cluster contacts live on the stack).
 inline constexpr std::size_t kMaxWalls = 64;
 
-// Writes each sphere or cluster body's total wall force and torque into force[i], torque[i] (polyhedra
-// are left alone). A sphere body sums its
-// touches; a cluster body takes, per wall, the mean (or sum, per `mode`) over its contact spheres'
-// touches with that wall. Bodies deeper than the guard's fraction are reported by array index.
-void collide_sphere_wall(World& world, const std::vector<Wall>& walls,
-                         const std::vector<ShapeTemplate>& templates, const NeighbourLists& lists,
-                         const ContactTable& table, MultiContact mode, double dt, const Parallelism& parallel,
-                         std::vector<Vec3>& force, std::vector<Vec3>& torque, OverlapGuard& guard);
+// PairKind::kSphereWall: writes each sphere or cluster body's total wall force and torque into its slot
+// (polyhedra are left alone). A sphere body sums its touches; a cluster body takes, per wall, the mean
+// (or sum, per particles.multi_contact) over its contact spheres' touches with that wall. Bodies deeper
+// than the guard's fraction are reported by array index.
+LawKernels sphere_wall_kernels();
 
 }  // namespace polydem

@@ -1,97 +1,20 @@
 // The only mutable state of a simulation. Body state is held one array per field, ordered by body id
 // (array position = rank of the id among live bodies), so the hot loops stream through memory and the
-// order of every reduction is fixed. Contact history is keyed by body ids and wall features, so it
-// survives neighbour rebuilds and the compaction that removes discharged bodies.
+// order of every reduction is fixed. Contact history lives in the contact store (contact_store.hpp),
+// which keeps it across neighbour rebuilds and the compaction that removes discharged bodies.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <vector>
 
-#include "polydem/common_plane.hpp"
+#include "polydem/contact_store.hpp"
 #include "polydem/scene.hpp"
 #include "polydem/types.hpp"
 
 namespace polydem {
 
-// Sphere-sphere candidate pairs from the last neighbour rebuild, sorted by (id_a, id_b), with the
-// tangential spring of each pair. A pair whose spheres do not touch has a zero spring.
-struct SpherePairs {
-  std::vector<std::uint32_t> a, b;  // array indices, a < b
-  std::vector<Vec3> spring;         // m, Cundall-Strack tangential displacement
-  std::size_t size() const { return a.size(); }
-};
-
-// Body pairs where at least one body is a cluster: the contact is between their contact spheres, with
-// a tangential spring per sub-sphere pair (Hoehner et al. 2012, 2.2).
-struct SubSpring {                   // trivially constructible, see WallSpring
-  std::uint16_t sphere_a, sphere_b;  // contact-sphere indices in each template
-  Vec3 spring;
-};
-// The sub-sphere springs of one body pair. Clusters of many overlapping sub-spheres (CLS1) can touch at
-// dozens of sub-sphere pairs, so the list is a vector; it only grows, so the hot loop rarely allocates.
-struct SubSprings {
-  std::vector<SubSpring> items;
-  int count() const { return static_cast<int>(items.size()); }
-};
-struct MultiSpherePairs {
-  std::vector<std::uint32_t> a, b;  // array indices, a < b
-  std::vector<SubSprings> springs;
-  std::size_t size() const { return a.size(); }
-};
-
 inline constexpr std::uint32_t kNoElements = 0xffffffffu;
-
-// A tangential spring of one polyhedron contact point, keyed by the features that make the point
-// (patch_force.hpp), so it follows the point from step to step.
-struct PointSpring {  // trivially constructible, see WallSpring
-  std::uint64_t key;
-  Vec3 spring;  // m
-};
-
-// The history of a polyhedron pair (Hoehner et al. 2012, 3): the last common plane, which warm-starts
-// the next search, and the tangential springs of its contact points.
-struct PlaneHistory {
-  CommonPlaneWarmStart warm;  // normal (a -> b), gap and FCP's cached features
-  std::uint8_t valid = 0;     // 0: no plane yet (the bounding spheres were apart), start cold
-};
-struct PolyhedronHistory {
-  PlaneHistory plane;
-  std::vector<PointSpring> springs;
-};
-struct PolyhedronPairs {
-  std::vector<std::uint32_t> a, b;  // array indices, a < b
-  std::vector<PolyhedronHistory> history;
-  std::size_t size() const { return a.size(); }
-};
-
-// Per body, the planes of its contacts with wall prisms (polyhedron_wall.hpp), keyed by wall triangle,
-// to warm-start the search. The tangential springs are per contact point, in wall_point_springs.
-struct WallPlane {
-  std::uint64_t key;          // wall << 32 | triangle
-  CommonPlaneWarmStart warm;  // normal from the body to the wall
-};
-inline constexpr int kMaxWallPlanes = 32;
-struct WallPlanes {
-  int count = 0;
-  std::array<WallPlane, kMaxWallPlanes> items;
-};
-
-// One sphere-wall contact's history. The key names the wall feature (see sphere_wall.hpp) so a sphere
-// sliding across the triangles of one flat facet keeps its spring.
-// Trivially constructible on purpose: the fixed-size arrays below are created per body per step, and
-// default member initialisers would make that a kilobyte of stores.
-struct WallSpring {
-  std::uint64_t key;
-  Vec3 spring;
-};
-
-inline constexpr int kMaxWallContacts = 16;
-
-struct WallSprings {
-  int count = 0;
-  std::array<WallSpring, kMaxWallContacts> items;
-};
 
 // One body's values, as the registry below moves them between the arrays and a record (insertion, and
 // later checkpoints).
@@ -174,15 +97,7 @@ struct World {
   std::vector<std::uint32_t> vertex_begin;
   std::vector<Vec3> vertex_position;
 
-  // Contact store.
-  SpherePairs sphere_pairs;
-  MultiSpherePairs multi_pairs;
-  PolyhedronPairs polyhedron_pairs;
-  // A sphere or cluster with a polyhedron: a spring per contact sphere (SubSpring::sphere_b = 0).
-  MultiSpherePairs sphere_polyhedron_pairs;
-  std::vector<WallSprings> wall_springs;  // per body
-  std::vector<WallPlanes> wall_planes;    // per body when the scene has polyhedra, else empty
-  std::vector<std::vector<PointSpring>> wall_point_springs;  // likewise
+  ContactStore contacts;
 
   // Wall poses.
   std::vector<Vec3> wall_offset;    // m

@@ -134,8 +134,8 @@ TEST(ClusterDynamics, MixedSceneSphereRestsOnCluster) {
   EXPECT_NEAR(w.contact_force[1].z(), w.mass[1] * g, 1e-6 * w.mass[1] * g);
   // Cluster: floor pushes up with (m_c + m_s) g, the sphere pushes down with m_s g.
   EXPECT_NEAR(w.contact_force[0].z(), w.mass[0] * g, 1e-6 * w.mass[0] * g);
-  EXPECT_EQ(w.multi_pairs.size(), 1u);
-  EXPECT_GT(w.multi_pairs.springs[0].count(), 0);
+  EXPECT_EQ(w.contacts.cluster.size(), 1u);
+  EXPECT_GT(w.contacts.cluster.history[0].size(), 0u);
   EXPECT_GT(w.position[1].z(), w.position[0].z());
 }
 
@@ -185,7 +185,8 @@ double worst_energy_gain(MultiContact mode) {
     const double e0 = solver.kinetic_energy();
     for (int k = 0; k < 40000; ++k) solver.step();  // 80 ms: approach, collide, separate
     EXPECT_EQ(
-        solver.world().multi_pairs.springs.size() > 0 ? solver.world().multi_pairs.springs[0].count() : 0, 0)
+        solver.world().contacts.cluster.size() > 0 ? solver.world().contacts.cluster.history[0].size() : 0,
+        0u)
         << "still in contact, trial " << trial;
     worst = std::max(worst, (solver.kinetic_energy() - e0) / e0);
   }

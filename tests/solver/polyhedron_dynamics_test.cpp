@@ -326,8 +326,8 @@ Collision cube_on_cube(const Quat& lower, const Quat& upper, const Vec3& shift, 
   const long long steps = std::llround(0.01 / s.time_step);
   for (long long n = 0; n < steps; ++n) solver.step();
   const World& w = solver.world();
-  const bool apart = w.polyhedron_pairs.size() == 0 || !w.polyhedron_pairs.history[0].plane.valid ||
-                     w.polyhedron_pairs.history[0].plane.warm.gap > 0.0;
+  const bool apart = w.contacts.polyhedron.size() == 0 || !w.contacts.polyhedron.history[0].plane.valid ||
+                     w.contacts.polyhedron.history[0].plane.warm.gap > 0.0;
   return {solver.kinetic_energy() / e0, apart};
 }
 

@@ -60,15 +60,15 @@ TEST(WallContact, SpringSurvivesCrossingTrianglesOfOneFacet) {
   test::add_sphere(s, Vec3(-0.002, 0, r - rest), Vec3(0.05, 0, 0));
   Solver solver(s, 1);
   const World& w = solver.world();
-  ASSERT_EQ(w.wall_springs[0].count, 1);
-  const std::uint64_t key = w.wall_springs[0].items[0].key;
+  ASSERT_EQ(w.contacts.wall[0].springs.size(), 1u);
+  const std::uint64_t key = w.contacts.wall[0].springs[0].key;
   for (int k = 0; k < 10000; ++k) {
     solver.step();
-    ASSERT_EQ(w.wall_springs[0].count, 1) << "step " << k;
-    ASSERT_EQ(w.wall_springs[0].items[0].key, key) << "step " << k;
+    ASSERT_EQ(w.contacts.wall[0].springs.size(), 1u) << "step " << k;
+    ASSERT_EQ(w.contacts.wall[0].springs[0].key, key) << "step " << k;
   }
   EXPECT_GT(w.position[0].x(), 1e-3);  // it did cross the diagonal at x = 0
-  EXPECT_GT(w.wall_springs[0].items[0].spring.norm(), 0.0);
+  EXPECT_GT(w.contacts.wall[0].springs[0].spring.norm(), 0.0);
 }
 
 TEST(WallMesh, ReadsStlThroughVtkAndWeldsVertices) {
