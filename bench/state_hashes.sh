@@ -4,6 +4,8 @@
 #   bash bench/state_hashes.sh --check    run and compare with the committed table: rows whose hash changed
 #                                         are listed and the exit code is 1
 # Extra arguments go to bench-state-hashes (e.g. --scenes ps3 mixed --threads 1 2 3 8).
+# bench/state_hashes_main.txt is the table of the engine before the contact-pipeline redesign;
+# solver/DESIGN.md ("The contact pipeline") says which rows changed since and why.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 table=bench/state_hashes.txt

@@ -3,10 +3,11 @@
 #include <algorithm>
 #include <atomic>
 #include <limits>
+#include <optional>
 
 #include "polydem/body_pose.hpp"
-#include "polydem/contact_law.hpp"
-#include "polydem/patch_force.hpp"
+#include "polydem/contact_assembler.hpp"
+#include "polydem/polyhedron_patch.hpp"
 
 namespace polydem {
 
@@ -16,7 +17,7 @@ struct Scratch {
   ContactPointScratch points_scratch;
   std::vector<ContactPoint> points;
   std::vector<PatchPoint> patch;
-  std::vector<PointSpring> fresh;
+  PointSprings fresh;
 };
 
 Vec3 centroid(const std::vector<ContactPoint>& points, ContactPointSource only, bool filter) {
@@ -30,116 +31,142 @@ Vec3 centroid(const std::vector<ContactPoint>& points, ContactPointSource only, 
   return n > 0 ? Vec3(sum / n) : Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
 }
 
+struct PairCounts {
+  std::int64_t candidates = 0, queries = 0, touching = 0, points = 0;
+};
+
+// The geometry phase of pair p: bounding spheres, the last plane, the plane search, the contact points
+// (into scratch.points). Returns the plane when the bodies overlap; otherwise resets what the pair keeps
+// and returns nothing.
+std::optional<CommonPlane> touching_plane(World& w, const PolyhedronView& va, const PolyhedronView& vb,
+                                          std::size_t p, const PolyhedronContact& settings, Scratch& scratch,
+                                          PairCounts& counts) {
+  PairList<PolyhedronHistory>& pairs = w.contacts.polyhedron;
+  const std::uint32_t a = pairs.a[p], b = pairs.b[p];
+  PlaneHistory& h = pairs.history[p].plane;
+  PointSprings& springs = pairs.history[p].springs;
+  ++counts.candidates;
+  // Apart along the last plane (or the centroid line): apart, no search needed.
+  const Vec3 last = h.valid ? h.warm.normal : Vec3((w.position[b] - w.position[a]).normalized());
+  const double last_gap = common_plane_gap(va, vb, last);
+  if (last_gap > 0.0) {
+    h.warm.normal = last, h.warm.gap = last_gap, h.valid = 1;
+    springs.clear();
+    return std::nullopt;
+  }
+  const CommonPlane plane = find_common_plane(va, vb, settings.plane, h.valid ? &h.warm : nullptr);
+  ++counts.queries;
+  h.warm = warm_start(plane), h.valid = 1;
+  if (plane.gap >= 0.0) {
+    springs.clear();
+    return std::nullopt;
+  }
+  find_contact_points(va, vb, plane, settings.points, scratch.points_scratch, scratch.points);
+  if (scratch.points.empty()) return std::nullopt;  // cannot happen: it falls back to the plane point
+  ++counts.touching;
+  counts.points += static_cast<std::int64_t>(scratch.points.size());
+  return plane;
+}
+
+// The force phase: the points as the assembler's, by approach #1 or #2 (polyhedron_pair.hpp).
+template <class Law>
+void assemble(ContactAssembler<Law>& contact, const World& w, std::size_t a, std::size_t b,
+              const PolyhedronView& va, const PolyhedronView& vb, const CommonPlane& plane,
+              const PolyhedronContact& settings, MultiContact mode, const KeyedSprings& springs,
+              Scratch& scratch) {
+  const std::vector<ContactPoint>& points = scratch.points;
+  const double reach = w.radius[a] + w.radius[b];
+  ForcePoint point;
+  point.normal = plane.normal;
+  point.overlap = -plane.gap;
+  point.radius = w.radius[a] * w.radius[b] / reach;
+  const auto emit = [&](const Vec3& at, const Vec3& lever_a, const Vec3& lever_b) {
+    point.lever_a = lever_a, point.lever_b = lever_b;
+    point.relative_velocity = relative_velocity(w.velocity[a], w.angular_velocity[a], at - w.position[a],
+                                                w.velocity[b], w.angular_velocity[b], at - w.position[b]);
+    contact.add(point, springs);
+  };
+  const double count = static_cast<double>(points.size());
+  if (settings.points.method == ContactPointMethod::kPenetratingVertices) {
+    // Approach #1 as the paper has it: one overlap for every point, one force from the law at the
+    // centroid of all points with one spring, and each body at the centroid of its own penetrating
+    // vertices (a body with none, possible only within the tolerances, takes the common centroid). The sum
+    // counts every point: the weight is the point count.
+    const Vec3 c = centroid(points, ContactPointSource::kPlanePoint, false);
+    Vec3 ca = centroid(points, ContactPointSource::kVertexOfA, true);
+    Vec3 cb = centroid(points, ContactPointSource::kVertexOfB, true);
+    if (!ca.allFinite()) ca = c;
+    if (!cb.allFinite()) cb = c;
+    contact.begin_group(GroupRule::kWeightedMean, 1.0);
+    point.key = 0;
+    point.weight = mode == MultiContact::kSum ? count : 1.0;
+    emit(c, ca - w.position[a], cb - w.position[b]);
+    contact.end_group();
+    return;
+  }
+  // Approach #2: the weighted mean of the point forces (polyhedron_patch.hpp); the sum scales it by the
+  // point count.
+  const double tolerance = settings.points.inside_tolerance * reach;
+  scratch.patch.clear();
+  double total = 0.0;
+  for (const ContactPoint& pt : points) {
+    const double weight = overlap_along_normal(va, vb, pt.position, plane.normal, tolerance);
+    scratch.patch.push_back(PatchPoint{pt.position, weight, point_key(pt)});
+    total += weight;
+  }
+  if (!(total > 0.0)) {
+    for (PatchPoint& pt : scratch.patch) pt.weight = 1.0;
+  }
+  total = 0.0;
+  for (const PatchPoint& pt : scratch.patch) total += pt.weight;
+  contact.begin_group(GroupRule::kWeightedMean, total, mode == MultiContact::kSum ? count : 1.0);
+  for (const PatchPoint& pt : scratch.patch) {
+    point.weight = pt.weight, point.key = pt.key;
+    emit(pt.position, pt.position - w.position[a], pt.position - w.position[b]);
+  }
+  contact.end_group();
+}
+
 struct PolyhedronPair {
   template <class Law>
-  static void collide(World& w, const StepContext& ctx, KernelOutput& result) {
+  static void collide(World& w, const StepContext& ctx, KernelOutput& out) {
     PairList<PolyhedronHistory>& pairs = w.contacts.polyhedron;
     if (pairs.size() == 0) return;
     const std::vector<ShapeTemplate>& templates = ctx.scene.templates;
     const ContactTable<Law>& table = ctx.tables.get<Law>();
     const PolyhedronContact& settings = ctx.scene.polyhedron_contact;
-    const MultiContact mode = ctx.scene.multi_contact;
-    const double dt = ctx.dt;
-    BodyContribution* out = result.slots;
-    OverlapGuard& guard = result.guard;
-    ContactWork& work = result.work;
-    const double max_fraction = guard.max_fraction();
-    const bool own_vertices = settings.points.method == ContactPointMethod::kPenetratingVertices;
+    const double max_fraction = out.guard.max_fraction();
     std::atomic<std::int64_t> candidates{0}, queries{0}, touching{0}, point_count{0};
     ctx.parallel.parallel_for(pairs.size(), 16, [&](std::size_t begin, std::size_t end) {
       thread_local Scratch scratch;
-      std::int64_t local_candidates = 0, local_queries = 0, local_touching = 0, local_points = 0;
+      PairCounts counts;
       for (std::size_t p = begin; p < end; ++p) {
         const std::uint32_t a = pairs.a[p], b = pairs.b[p];
-        PlaneHistory& h = pairs.history[p].plane;
-        std::vector<PointSpring>& springs = pairs.history[p].springs;
+        write_apart(out.slots, p);
         const double reach = w.radius[a] + w.radius[b];
-        out[2 * p] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
-        out[2 * p + 1] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
         if ((w.position[b] - w.position[a]).squaredNorm() >= reach * reach) {
-          h = PlaneHistory{};
-          springs.clear();
+          pairs.history[p].plane = PlaneHistory{};
+          pairs.history[p].springs.clear();
           continue;
         }
         const PolyhedronView va = polyhedron_view(w, templates[w.template_index[a]], a);
         const PolyhedronView vb = polyhedron_view(w, templates[w.template_index[b]], b);
-        ++local_candidates;
-        // Apart along the last plane (or the centroid line): apart, no search needed.
-        const Vec3 last = h.valid ? h.warm.normal : Vec3((w.position[b] - w.position[a]).normalized());
-        const double last_gap = common_plane_gap(va, vb, last);
-        if (last_gap > 0.0) {
-          h.warm.normal = last, h.warm.gap = last_gap, h.valid = 1;
-          springs.clear();
-          continue;
-        }
-        const CommonPlane plane = find_common_plane(va, vb, settings.plane, h.valid ? &h.warm : nullptr);
-        ++local_queries;
-        h.warm = warm_start(plane), h.valid = 1;
-        if (plane.gap >= 0.0) {
-          springs.clear();
-          continue;
-        }
-        find_contact_points(va, vb, plane, settings.points, scratch.points_scratch, scratch.points);
-        const std::vector<ContactPoint>& points = scratch.points;
-        if (points.empty()) continue;  // cannot happen: find_contact_points falls back to the plane point
-        ++local_touching;
-        local_points += static_cast<std::int64_t>(points.size());
-        const double overlap = -plane.gap;
-        if (overlap > max_fraction * std::min(w.radius[a], w.radius[b])) guard.report(p);
-
-        const typename Law::Coefficients& coeff = table.between(w.template_index[a], w.template_index[b]);
-        const auto velocity_at = [&](const Vec3& x) -> Vec3 {
-          return w.velocity[b] + w.angular_velocity[b].cross(x - w.position[b]) - w.velocity[a] -
-                 w.angular_velocity[a].cross(x - w.position[a]);
-        };
-        const double count = static_cast<double>(points.size());
-        const double radius = w.radius[a] * w.radius[b] / reach;
+        const std::optional<CommonPlane> plane = touching_plane(w, va, vb, p, settings, scratch, counts);
+        if (!plane) continue;
+        if (-plane->gap > max_fraction * std::min(w.radius[a], w.radius[b])) out.guard.report(p);
+        PointSprings& springs = pairs.history[p].springs;
         scratch.fresh.clear();
-        if (own_vertices) {
-          // Approach #1 as the paper has it: one overlap for every point, and each body at the centroid
-          // of its own penetrating vertices (a body with none, possible only within the tolerances, takes
-          // the common centroid); one spring for the pair.
-          const Vec3 c = centroid(points, ContactPointSource::kPlanePoint, false);
-          const Vec3 rel = velocity_at(c);
-          Vec3 spring = springs.empty() ? Vec3::Zero() : springs.front().spring;
-          Vec3 f;
-          Law::force(coeff, ContactKinematics{plane.normal.data(), overlap, rel.data(), radius},
-                     spring.data(), dt, f.data());
-          springs.assign(1, PointSpring{0, spring});
-          if (mode == MultiContact::kSum) f *= count;
-          Vec3 ca = centroid(points, ContactPointSource::kVertexOfA, true);
-          Vec3 cb = centroid(points, ContactPointSource::kVertexOfB, true);
-          if (!ca.allFinite()) ca = c;
-          if (!cb.allFinite()) cb = c;
-          out[2 * p] = BodyContribution{-f, (ca - w.position[a]).cross(-f)};
-          out[2 * p + 1] = BodyContribution{f, (cb - w.position[b]).cross(f)};
-          continue;
-        }
-        // Approach #2: the weighted mean of the point forces (patch_force.hpp).
-        const double tolerance = settings.points.inside_tolerance * reach;
-        scratch.patch.clear();
-        double total = 0.0;
-        for (const ContactPoint& pt : points) {
-          const double weight = overlap_along_normal(va, vb, pt.position, plane.normal, tolerance);
-          scratch.patch.push_back(PatchPoint{pt.position, weight, point_key(pt)});
-          total += weight;
-        }
-        if (!(total > 0.0)) {
-          for (PatchPoint& pt : scratch.patch) pt.weight = 1.0;
-        }
-        PatchForce pf = patch_force<Law>(coeff, scratch.patch.data(), static_cast<int>(scratch.patch.size()),
-                                         plane.normal, overlap, radius, w.position[a], w.position[b],
-                                         velocity_at, springs, scratch.fresh, dt);
+        ContactAssembler<Law> contact(table.between(w.template_index[a], w.template_index[b]), ctx.dt);
+        assemble(contact, w, a, b, va, vb, *plane, settings, ctx.scene.multi_contact,
+                 KeyedSprings{springs.data(), springs.size(), &scratch.fresh}, scratch);
         springs.assign(scratch.fresh.begin(), scratch.fresh.end());
-        if (mode == MultiContact::kSum) pf.force *= count, pf.torque_a *= count, pf.torque_b *= count;
-        out[2 * p] = BodyContribution{-pf.force, pf.torque_a};
-        out[2 * p + 1] = BodyContribution{pf.force, pf.torque_b};
+        contact.write_pair(out.slots, p);
       }
-      candidates += local_candidates, queries += local_queries, touching += local_touching,
-          point_count += local_points;
+      candidates += counts.candidates, queries += counts.queries, touching += counts.touching,
+          point_count += counts.points;
     });
-    work.candidates += candidates, work.plane_queries += queries, work.touching += touching,
-        work.contact_points += point_count;
+    out.work.candidates += candidates, out.work.plane_queries += queries, out.work.touching += touching,
+        out.work.contact_points += point_count;
   }
 };
 

@@ -6,10 +6,10 @@
 #include <string>
 
 #include "polydem/body_pose.hpp"
-#include "polydem/contact_law.hpp"
+#include "polydem/contact_assembler.hpp"
 #include "polydem/error.hpp"
 #include "polydem/geometry.hpp"
-#include "polydem/patch_force.hpp"
+#include "polydem/polyhedron_patch.hpp"
 
 namespace polydem {
 
@@ -70,189 +70,204 @@ bool has_near(const std::vector<PatchPoint>& points, const Vec3& x, double tol) 
   return false;
 }
 
+struct WallCounts {
+  std::int64_t candidates = 0, queries = 0, touching = 0, points = 0;
+};
+
+// Phase 1: the body against each wall triangle in reach, one plane search per prism, warm-started from the
+// body's history; the touching ones go to scratch.contacts (their points to scratch.points, their prism
+// vertices to scratch.vertex_pool). The body's prism planes are replaced by this step's.
+void triangle_contacts(World& w, const StepContext& ctx, std::size_t i, const PolyhedronView& body,
+                       Scratch& scratch, WallCounts& counts) {
+  const NeighbourLists& lists = ctx.lists;
+  const PolyhedronContact& settings = ctx.scene.polyhedron_contact;
+  std::vector<WallPlane>& planes = w.contacts.wall[i].planes;
+  const double radius = w.radius[i];
+  const Vec3 x = w.position[i];
+  scratch.old_planes.assign(planes.begin(), planes.end());
+  planes.clear();
+  scratch.contacts.clear();
+  scratch.points.clear();
+  scratch.vertex_pool.clear();
+  for (std::uint32_t k = lists.wall_offset[i]; k < lists.wall_offset[i + 1]; ++k) {
+    const WallTriangleRef ref = lists.wall_refs[k];
+    const WallPrism& prism = ctx.prisms[ref.wall][ref.triangle];
+    const Vec3& offset = w.wall_offset[ref.wall];
+    const double height = prism.normal.dot(x - prism.triangle[0] - offset);
+    if (height >= radius) continue;  // the body cannot reach the triangle's plane
+    // In front of the plane, the prism's nearest point to the centre is on the triangle itself.
+    if (height >= 0.0) {
+      const Vec3 local = x - offset;
+      const Vec3& p0 = prism.triangle[0];
+      if ((closest_point_on_triangle(local, p0, prism.triangle[1], prism.triangle[2]).point - local)
+              .squaredNorm() >= radius * radius)
+        continue;
+    }
+    const int pool = static_cast<int>(scratch.vertex_pool.size());
+    for (const Vec3& v : prism.rest_vertices) scratch.vertex_pool.push_back(v + offset);
+    const PolyhedronView wall_view = prism_view(prism, offset, scratch.vertex_pool.data() + pool);
+    // Warm start from the last plane, or, for a new contact, from the triangle's normal: the centroid line
+    // of a body and a large wall prism says nothing about the contact.
+    const std::uint64_t key = plane_key(ref.wall, ref.triangle);
+    CommonPlaneWarmStart warm;
+    warm.normal = -prism.normal;
+    bool found = false;
+    for (const WallPlane& old : scratch.old_planes) {
+      if (old.key != key) continue;
+      warm = old.warm, found = true;
+    }
+    ++counts.candidates;
+    // Apart along the last plane (or the triangle's normal): apart, no search (polyhedron_pair.hpp).
+    const double last_gap = common_plane_gap(body, wall_view, warm.normal);
+    if (last_gap > 0.0) {
+      warm.gap = last_gap;
+      planes.push_back(WallPlane{key, warm});
+      scratch.vertex_pool.resize(pool);
+      continue;
+    }
+    if (!found) warm.gap = last_gap;
+    const CommonPlane plane = find_common_plane(body, wall_view, settings.plane, &warm);
+    ++counts.queries;
+    planes.push_back(WallPlane{key, warm_start(plane)});
+    if (plane.gap >= 0.0) {
+      scratch.vertex_pool.resize(pool);
+      continue;
+    }
+    find_contact_points(body, wall_view, plane, settings.points, scratch.points_scratch, scratch.found);
+    const int first = static_cast<int>(scratch.points.size());
+    scratch.points.insert(scratch.points.end(), scratch.found.begin(), scratch.found.end());
+    scratch.contacts.push_back(TriangleContact{ref.wall, prism.facet, &prism, pool, plane.normal, -plane.gap,
+                                               first, static_cast<int>(scratch.found.size())});
+  }
+}
+
+// Phase 2: the patch of the facet whose first triangle contact is contacts[c] (into scratch.group, with
+// weights that are not all zero), met along its deepest contact's normal; returns that contact.
+const TriangleContact& facet_patch(const World& w, const StepContext& ctx, std::size_t i,
+                                   const PolyhedronView& body, std::size_t c, Scratch& scratch) {
+  const PolyhedronContact& settings = ctx.scene.polyhedron_contact;
+  const bool own_vertices = settings.points.method == ContactPointMethod::kPenetratingVertices;
+  const double tol = settings.points.merge_tolerance * (w.radius[i] + w.radius[i]);
+  const auto& contacts = scratch.contacts;
+  const TriangleContact* deepest = &contacts[c];
+  for (std::size_t o = c + 1; o < contacts.size(); ++o) {
+    if (contacts[o].wall == contacts[c].wall && contacts[o].facet == contacts[c].facet &&
+        contacts[o].overlap > deepest->overlap)
+      deepest = &contacts[o];
+  }
+  const Vec3 normal = deepest->normal;
+  scratch.group.clear();
+  scratch.seen_vertices.clear();
+  for (std::size_t o = c; o < contacts.size(); ++o) {
+    const TriangleContact& tc = contacts[o];
+    if (tc.wall != deepest->wall || tc.facet != deepest->facet) continue;
+    const PolyhedronView wall_view =
+        prism_view(*tc.prism, w.wall_offset[tc.wall], scratch.vertex_pool.data() + tc.vertices);
+    // Every triangle of the facet is met along the deepest contact's normal: a neighbouring triangle's own
+    // best plane may be its prism's side face (a sliver), a ghost of the triangulation.
+    std::span<const ContactPoint> found(scratch.points.data() + tc.first, static_cast<std::size_t>(tc.count));
+    if (tc.normal.dot(normal) < 1.0 - 1e-12) {
+      const CommonPlane plane = plane_along(body, wall_view, normal);
+      if (plane.gap >= 0.0) continue;
+      find_contact_points(body, wall_view, plane, settings.points, scratch.points_scratch, scratch.found);
+      found = std::span<const ContactPoint>(scratch.found.data(), scratch.found.size());
+    }
+    for (const ContactPoint& pt : found) {
+      if (own_vertices) {
+        if (pt.source != ContactPointSource::kVertexOfA) continue;
+        if (std::find(scratch.seen_vertices.begin(), scratch.seen_vertices.end(), pt.feature_a) !=
+            scratch.seen_vertices.end())
+          continue;
+        scratch.seen_vertices.push_back(pt.feature_a);
+        scratch.group.push_back(PatchPoint{pt.position, 1.0, point_key(pt, tc.prism->key_salt)});
+        continue;
+      }
+      if (pt.source == ContactPointSource::kVertexOfB && tc.prism->interior_vertex[pt.feature_b]) continue;
+      if (pt.source == ContactPointSource::kEdgeCrossing && tc.prism->interior_edge[pt.feature_b]) continue;
+      // A body vertex over the shared edge of two triangles is found by both: once.
+      if (has_near(scratch.group, pt.position, tol)) continue;
+      scratch.group.push_back(PatchPoint{pt.position,
+                                         overlap_along_normal(body, wall_view, pt.position, normal, tol),
+                                         point_key(pt, tc.prism->key_salt)});
+    }
+  }
+  if (scratch.group.empty()) {
+    for (int m = deepest->first; m < deepest->first + deepest->count; ++m)
+      scratch.group.push_back(PatchPoint{scratch.points[m].position, 1.0,
+                                         point_key(scratch.points[m], deepest->prism->key_salt)});
+  }
+  double total = 0.0;
+  for (const PatchPoint& pt : scratch.group) total += pt.weight;
+  if (!(total > 0.0)) {
+    for (PatchPoint& pt : scratch.group) pt.weight = 1.0;
+  }
+  return *deepest;
+}
+
 struct PolyhedronWall {
   template <class Law>
-  static void collide(World& w, const StepContext& ctx, KernelOutput& result) {
+  static void collide(World& w, const StepContext& ctx, KernelOutput& out) {
     if (w.vertex_position.empty()) return;
-    const WallPrisms& prisms = ctx.prisms;
-    const std::vector<ShapeTemplate>& templates = ctx.scene.templates;
-    const NeighbourLists& lists = ctx.lists;
     const ContactTable<Law>& table = ctx.tables.get<Law>();
-    const PolyhedronContact& settings = ctx.scene.polyhedron_contact;
     const MultiContact mode = ctx.scene.multi_contact;
-    const double dt = ctx.dt;
-    BodyContribution* out = result.slots;
-    OverlapGuard& guard = result.guard;
-    ContactWork& work = result.work;
-    const std::size_t n = w.body_count();
-    const double max_fraction = guard.max_fraction();
-    const bool own_vertices = settings.points.method == ContactPointMethod::kPenetratingVertices;
+    const double max_fraction = out.guard.max_fraction();
     std::atomic<std::int64_t> candidates{0}, queries{0}, touching{0}, point_count{0};
-    ctx.parallel.parallel_for(n, 32, [&](std::size_t begin, std::size_t end) {
+    ctx.parallel.parallel_for(w.body_count(), 32, [&](std::size_t begin, std::size_t end) {
       thread_local Scratch scratch;
-      std::int64_t local_candidates = 0, local_queries = 0, local_touching = 0, local_points = 0;
+      WallCounts counts;
       for (std::size_t i = begin; i < end; ++i) {
         if (w.kind[i] != ShapeKind::kPolyhedron) continue;
         WallHistory& history = w.contacts.wall[i];
-        std::vector<WallPlane>& planes = history.planes;
-        out[i] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
-        const std::uint32_t cand_begin = lists.wall_offset[i], cand_end = lists.wall_offset[i + 1];
-        if (cand_begin == cand_end && history.springs.empty() && planes.empty()) continue;
-        const ShapeTemplate& shape = templates[w.template_index[i]];
-        const PolyhedronView body = polyhedron_view(w, shape, i);
-        const double radius = w.radius[i];
-        const Vec3 x = w.position[i];
-        scratch.old_planes.assign(planes.begin(), planes.end());
-        planes.clear();
-        scratch.contacts.clear();
-        scratch.points.clear();
-        scratch.vertex_pool.clear();
-        for (std::uint32_t k = cand_begin; k < cand_end; ++k) {
-          const WallTriangleRef ref = lists.wall_refs[k];
-          const WallPrism& prism = prisms[ref.wall][ref.triangle];
-          const Vec3& offset = w.wall_offset[ref.wall];
-          const double height = prism.normal.dot(x - prism.triangle[0] - offset);
-          if (height >= radius) continue;  // the body cannot reach the triangle's plane
-          // In front of the plane, the prism's nearest point to the centre is on the triangle itself.
-          if (height >= 0.0) {
-            const Vec3 local = x - offset;
-            const Vec3& p0 = prism.triangle[0];
-            if ((closest_point_on_triangle(local, p0, prism.triangle[1], prism.triangle[2]).point - local)
-                    .squaredNorm() >= radius * radius)
-              continue;
-          }
-          const int pool = static_cast<int>(scratch.vertex_pool.size());
-          for (const Vec3& v : prism.rest_vertices) scratch.vertex_pool.push_back(v + offset);
-          const PolyhedronView wall_view = prism_view(prism, offset, scratch.vertex_pool.data() + pool);
-          // Warm start from the last plane, or, for a new contact, from the triangle's normal: the
-          // centroid line of a body and a large wall prism says nothing about the contact.
-          const std::uint64_t key = plane_key(ref.wall, ref.triangle);
-          CommonPlaneWarmStart warm;
-          warm.normal = -prism.normal;
-          bool found = false;
-          for (const WallPlane& old : scratch.old_planes) {
-            if (old.key != key) continue;
-            warm = old.warm, found = true;
-          }
-          ++local_candidates;
-          // Apart along the last plane (or the triangle's normal): apart, no search (polyhedron_pair.hpp).
-          const double last_gap = common_plane_gap(body, wall_view, warm.normal);
-          if (last_gap > 0.0) {
-            warm.gap = last_gap;
-            planes.push_back(WallPlane{key, warm});
-            scratch.vertex_pool.resize(pool);
-            continue;
-          }
-          if (!found) warm.gap = last_gap;
-          const CommonPlane plane = find_common_plane(body, wall_view, settings.plane, &warm);
-          ++local_queries;
-          planes.push_back(WallPlane{key, warm_start(plane)});
-          if (plane.gap >= 0.0) {
-            scratch.vertex_pool.resize(pool);
-            continue;
-          }
-          find_contact_points(body, wall_view, plane, settings.points, scratch.points_scratch, scratch.found);
-          const int first = static_cast<int>(scratch.points.size());
-          scratch.points.insert(scratch.points.end(), scratch.found.begin(), scratch.found.end());
-          scratch.contacts.push_back(TriangleContact{ref.wall, prism.facet, &prism, pool, plane.normal,
-                                                     -plane.gap, first,
-                                                     static_cast<int>(scratch.found.size())});
-        }
+        out.slots[i] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
+        if (ctx.lists.wall_offset[i] == ctx.lists.wall_offset[i + 1] && history.springs.empty() &&
+            history.planes.empty())
+          continue;
+        const PolyhedronView body = polyhedron_view(w, ctx.scene.templates[w.template_index[i]], i);
+        triangle_contacts(w, ctx, i, body, scratch, counts);
 
-        // Group the triangle contacts per facet, in the order the facets first appear.
+        // Phase 3: one group per facet, in the order the facets first appear; the body is A, the wall B.
         scratch.old.assign(history.springs.begin(), history.springs.end());
         scratch.fresh.clear();
-        const typename Law::Coefficients& coeff = table.with_wall(w.template_index[i]);
-        const double tol = settings.points.merge_tolerance * (radius + radius);
-        Vec3 f_total = Vec3::Zero(), t_total = Vec3::Zero();
+        const KeyedSprings springs{scratch.old.data(), scratch.old.size(), &scratch.fresh};
+        ContactAssembler<Law> contact(table.with_wall(w.template_index[i]), ctx.dt);
+        const Vec3 x = w.position[i];
         const auto& contacts = scratch.contacts;
         for (std::size_t c = 0; c < contacts.size(); ++c) {
           bool earlier = false;
           for (std::size_t o = 0; o < c; ++o)
             earlier |= contacts[o].wall == contacts[c].wall && contacts[o].facet == contacts[c].facet;
           if (earlier) continue;
-          const TriangleContact* deepest = &contacts[c];
-          for (std::size_t o = c + 1; o < contacts.size(); ++o) {
-            if (contacts[o].wall == contacts[c].wall && contacts[o].facet == contacts[c].facet &&
-                contacts[o].overlap > deepest->overlap)
-              deepest = &contacts[o];
-          }
-          const Vec3 normal = deepest->normal;
-          scratch.group.clear();
-          scratch.seen_vertices.clear();
-          for (std::size_t o = c; o < contacts.size(); ++o) {
-            const TriangleContact& tc = contacts[o];
-            if (tc.wall != deepest->wall || tc.facet != deepest->facet) continue;
-            const PolyhedronView wall_view =
-                prism_view(*tc.prism, w.wall_offset[tc.wall], scratch.vertex_pool.data() + tc.vertices);
-            // Every triangle of the facet is met along the deepest contact's normal: a neighbouring
-            // triangle's own best plane may be its prism's side face (a sliver), a ghost of the
-            // triangulation.
-            std::span<const ContactPoint> found(scratch.points.data() + tc.first,
-                                                static_cast<std::size_t>(tc.count));
-            if (tc.normal.dot(normal) < 1.0 - 1e-12) {
-              const CommonPlane plane = plane_along(body, wall_view, normal);
-              if (plane.gap >= 0.0) continue;
-              find_contact_points(body, wall_view, plane, settings.points, scratch.points_scratch,
-                                  scratch.found);
-              found = std::span<const ContactPoint>(scratch.found.data(), scratch.found.size());
-            }
-            for (const ContactPoint& pt : found) {
-              if (own_vertices) {
-                if (pt.source != ContactPointSource::kVertexOfA) continue;
-                if (std::find(scratch.seen_vertices.begin(), scratch.seen_vertices.end(), pt.feature_a) !=
-                    scratch.seen_vertices.end())
-                  continue;
-                scratch.seen_vertices.push_back(pt.feature_a);
-                scratch.group.push_back(PatchPoint{pt.position, 1.0, point_key(pt, tc.prism->key_salt)});
-                continue;
-              }
-              if (pt.source == ContactPointSource::kVertexOfB && tc.prism->interior_vertex[pt.feature_b])
-                continue;
-              if (pt.source == ContactPointSource::kEdgeCrossing && tc.prism->interior_edge[pt.feature_b])
-                continue;
-              // A body vertex over the shared edge of two triangles is found by both: once.
-              if (has_near(scratch.group, pt.position, tol)) continue;
-              scratch.group.push_back(
-                  PatchPoint{pt.position, overlap_along_normal(body, wall_view, pt.position, normal, tol),
-                             point_key(pt, tc.prism->key_salt)});
-            }
-          }
-          if (scratch.group.empty()) {
-            for (int m = deepest->first; m < deepest->first + deepest->count; ++m)
-              scratch.group.push_back(PatchPoint{scratch.points[m].position, 1.0,
-                                                 point_key(scratch.points[m], deepest->prism->key_salt)});
-          }
+          const TriangleContact& deepest = facet_patch(w, ctx, i, body, c, scratch);
+          ++counts.touching;
+          counts.points += static_cast<std::int64_t>(scratch.group.size());
+          if (deepest.overlap > max_fraction * w.radius[i]) out.guard.report(i);
           double total = 0.0;
           for (const PatchPoint& pt : scratch.group) total += pt.weight;
-          if (!(total > 0.0)) {
-            for (PatchPoint& pt : scratch.group) pt.weight = 1.0;
+          const double count = static_cast<double>(scratch.group.size());
+          contact.begin_group(GroupRule::kWeightedMean, total, mode == MultiContact::kSum ? count : 1.0);
+          ForcePoint point;
+          point.normal = deepest.normal;
+          point.overlap = deepest.overlap;
+          point.radius = w.radius[i];
+          point.lever_b = Vec3::Zero();
+          for (const PatchPoint& pt : scratch.group) {
+            point.lever_a = pt.position - x;
+            point.relative_velocity =
+                relative_velocity(w.velocity[i], w.angular_velocity[i], point.lever_a,
+                                  w.wall_velocity[deepest.wall], Vec3::Zero(), Vec3::Zero());
+            point.weight = pt.weight, point.key = pt.key;
+            contact.add(point, springs);
           }
-          ++local_touching;
-          local_points += static_cast<std::int64_t>(scratch.group.size());
-          if (deepest->overlap > max_fraction * radius) guard.report(i);
-
-          // The wall is body b of the patch: relative velocity = wall minus body material.
-          const Vec3 wall_velocity = w.wall_velocity[deepest->wall];
-          const auto velocity_at = [&](const Vec3& q) -> Vec3 {
-            return wall_velocity - w.velocity[i] - w.angular_velocity[i].cross(q - x);
-          };
-          PatchForce pf =
-              patch_force<Law>(coeff, scratch.group.data(), static_cast<int>(scratch.group.size()), normal,
-                               deepest->overlap, radius, x, x, velocity_at, scratch.old, scratch.fresh, dt);
-          if (mode == MultiContact::kSum) pf.force *= static_cast<double>(scratch.group.size());
-          if (mode == MultiContact::kSum) pf.torque_a *= static_cast<double>(scratch.group.size());
-          f_total -= pf.force;
-          t_total += pf.torque_a;
+          contact.end_group();
         }
         history.springs.assign(scratch.fresh.begin(), scratch.fresh.end());
-        out[i] = BodyContribution{f_total, t_total};
+        out.slots[i] = contact.on_a();
       }
-      candidates += local_candidates, queries += local_queries, touching += local_touching,
-          point_count += local_points;
+      candidates += counts.candidates, queries += counts.queries, touching += counts.touching,
+          point_count += counts.points;
     });
-    work.candidates += candidates, work.plane_queries += queries, work.touching += touching,
-        work.contact_points += point_count;
+    out.work.candidates += candidates, out.work.plane_queries += queries, out.work.touching += touching,
+        out.work.contact_points += point_count;
   }
 };
 

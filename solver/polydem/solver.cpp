@@ -8,7 +8,6 @@
 #include "polydem/body_pose.hpp"
 #include "polydem/error.hpp"
 #include "polydem/integrator.hpp"
-#include "polydem/sphere_wall.hpp"
 
 namespace polydem {
 
@@ -31,9 +30,6 @@ Solver::Solver(Scene scene, int threads)
                      std::to_string(kMaxLedgerMass) + " kg of bodies; the mass ledger holds at most that");
   w.wall_offset.assign(scene_.walls.size(), Vec3::Zero());
   w.wall_velocity.assign(scene_.walls.size(), Vec3::Zero());
-  if (scene_.walls.size() > kMaxWalls)
-    throw InputError(input_location(scene_.source, 0, "walls") + ": " + std::to_string(scene_.walls.size()) +
-                     " walls; at most " + std::to_string(kMaxWalls) + " are supported");
   assign_poses(w, scene_.templates);
 
   // Runaway bound: a body falling freely over the whole domain, plus what the scene puts in at t = 0

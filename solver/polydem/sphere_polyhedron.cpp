@@ -4,7 +4,7 @@
 #include <limits>
 
 #include "polydem/body_pose.hpp"
-#include "polydem/contact_law.hpp"
+#include "polydem/contact_assembler.hpp"
 #include "polydem/error.hpp"
 #include "polydem/geometry.hpp"
 #include "polydem/polyhedron_pair.hpp"
@@ -43,22 +43,19 @@ namespace {
 
 struct SpherePolyhedron {
   template <class Law>
-  static void collide(World& w, const StepContext& ctx, KernelOutput& result) {
+  static void collide(World& w, const StepContext& ctx, KernelOutput& out) {
     PairList<PointSprings>& pairs = w.contacts.sphere_polyhedron;
     if (pairs.size() == 0) return;
     const std::vector<ShapeTemplate>& templates = ctx.scene.templates;
     const ContactTable<Law>& table = ctx.tables.get<Law>();
-    const MultiContact mode = ctx.scene.multi_contact;
-    const double dt = ctx.dt;
-    BodyContribution* out = result.slots;
-    OverlapGuard& guard = result.guard;
-    const double max_fraction = guard.max_fraction();
+    const GroupRule rule =
+        ctx.scene.multi_contact == MultiContact::kMean ? GroupRule::kMean : GroupRule::kSum;
+    const double max_fraction = out.guard.max_fraction();
     ctx.parallel.parallel_for(pairs.size(), 32, [&](std::size_t begin, std::size_t end) {
       thread_local PointSprings fresh;
       for (std::size_t p = begin; p < end; ++p) {
-        out[2 * p] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
-        out[2 * p + 1] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
-        // s: the sphere or cluster, q: the polyhedron; the slots stay those of a and b.
+        // s: the sphere or cluster (body A of the points), q: the polyhedron (B); the slots stay those of
+        // the pair's a and b.
         const bool a_is_polyhedron = w.kind[pairs.a[p]] == ShapeKind::kPolyhedron;
         const std::uint32_t q = a_is_polyhedron ? pairs.a[p] : pairs.b[p];
         const std::uint32_t s = a_is_polyhedron ? pairs.b[p] : pairs.a[p];
@@ -66,46 +63,38 @@ struct SpherePolyhedron {
         PointSprings& springs = pairs.history[p];
         if ((w.position[s] - w.position[q]).squaredNorm() >= reach * reach) {
           springs.clear();
+          write_apart(out.slots, p);
           continue;
         }
         const ShapeTemplate& ts = templates[w.template_index[s]];
         const PolyhedronView vq = polyhedron_view(w, templates[w.template_index[q]], q);
-        const typename Law::Coefficients& coeff = table.between(w.template_index[s], w.template_index[q]);
         const bool cluster = w.kind[s] == ShapeKind::kCluster;
         fresh.clear();
-        Vec3 force_q = Vec3::Zero(), torque_s = Vec3::Zero(), torque_q = Vec3::Zero();
-        int contacts = 0;
+        ContactAssembler<Law> contact(table.between(w.template_index[s], w.template_index[q]), ctx.dt);
+        contact.begin_group(rule);
         for (std::size_t k = 0; k < ts.sphere_radii.size(); ++k) {
           const double r = ts.sphere_radii[k];
           const Vec3& c = cluster ? w.element_position[w.element_begin[s] + k] : w.position[s];
           if ((c - w.position[q]).squaredNorm() >= (r + w.radius[q]) * (r + w.radius[q])) continue;
           const PolyhedronDistance d = distance_to_polyhedron(vq, c);
           if (d.distance >= r) continue;
-          const double overlap = r - d.distance;
-          if (overlap > max_fraction * std::min(r, w.radius[q])) guard.report(p);
+          ForcePoint point;
+          point.overlap = r - d.distance;
+          if (point.overlap > max_fraction * std::min(r, w.radius[q])) out.guard.report(p);
           // Normal from the sphere to the polyhedron; the force acts midway through the overlap.
-          const Vec3 n = -d.normal;
-          const Vec3 x = c + (r - 0.5 * overlap) * n;
-          const Vec3 rel = w.velocity[q] + w.angular_velocity[q].cross(x - w.position[q]) - w.velocity[s] -
-                           w.angular_velocity[s].cross(x - w.position[s]);
-          Vec3 spring = find_spring(springs.data(), springs.size(), k);
-          Vec3 f;  // on the polyhedron
-          Law::force(coeff, ContactKinematics{n.data(), overlap, rel.data(), r}, spring.data(), dt, f.data());
-          fresh.push_back(PointSpring{k, spring});
-          force_q += f;
-          torque_s += (x - w.position[s]).cross(-f);
-          torque_q += (x - w.position[q]).cross(f);
-          ++contacts;
+          point.normal = -d.normal;
+          const Vec3 x = c + (r - 0.5 * point.overlap) * point.normal;
+          point.lever_a = x - w.position[s];
+          point.lever_b = x - w.position[q];
+          point.relative_velocity = relative_velocity(w.velocity[s], w.angular_velocity[s], point.lever_a,
+                                                      w.velocity[q], w.angular_velocity[q], point.lever_b);
+          point.radius = r;  // the polyhedron is flat where the sphere meets it
+          point.key = k;
+          contact.add(point, KeyedSprings{springs.data(), springs.size(), &fresh});
         }
+        contact.end_group();
         springs.assign(fresh.begin(), fresh.end());
-        if (contacts == 0) continue;
-        if (mode == MultiContact::kMean && contacts > 1) {
-          const double inv = 1.0 / contacts;
-          force_q *= inv, torque_s *= inv, torque_q *= inv;
-        }
-        const BodyContribution on_s{-force_q, torque_s}, on_q{force_q, torque_q};
-        out[2 * p] = a_is_polyhedron ? on_q : on_s;
-        out[2 * p + 1] = a_is_polyhedron ? on_s : on_q;
+        contact.write_pair(out.slots, p, a_is_polyhedron);
       }
     });
   }

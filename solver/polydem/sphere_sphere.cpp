@@ -1,7 +1,8 @@
 #include "polydem/sphere_sphere.hpp"
 
-#include <cmath>
+#include <algorithm>
 
+#include "polydem/contact_assembler.hpp"
 #include "polydem/sphere_contact.hpp"
 
 namespace polydem {
@@ -20,7 +21,7 @@ struct PairKernel {
   const double* radius;
   const int* templ;
   Vec3* spring;
-  BodyContribution* contribution;
+  BodyContribution* slots;
   const ContactTable<Law>* table;
   OverlapGuard* guard;
   double max_fraction;
@@ -31,24 +32,21 @@ template <class Law>
 void evaluate_pairs(const PairKernel<Law> k, std::size_t begin, std::size_t end) {
   for (std::size_t p = begin; p < end; ++p) {
     const std::uint32_t a = k.a[p], b = k.b[p];
-    BodyContribution& on_a = k.contribution[2 * p];
-    BodyContribution& on_b = k.contribution[2 * p + 1];
-    const SphereState sa{k.position[a].data(), k.velocity[a].data(), k.omega[a].data(), k.radius[a]};
-    const SphereState sb{k.position[b].data(), k.velocity[b].data(), k.omega[b].data(), k.radius[b]};
-    SphereContactForce c;
-    if (!sphere_contact<Law>(sa, sb, k.table->between(k.templ[a], k.templ[b]), k.spring[p].data(), k.dt, c)) {
+    const double ra = k.radius[a], rb = k.radius[b];
+    ForcePoint point;
+    if (!sphere_touch(k.position[a], ra, k.position[b], rb, point)) {
       k.spring[p].setZero();
-      on_a.force.setZero();
-      on_a.torque.setZero();
-      on_b.force.setZero();
-      on_b.torque.setZero();
+      write_apart(k.slots, p);
       continue;
     }
-    if (c.overlap > k.max_fraction * std::min(sa.radius, sb.radius)) k.guard->report(p);
-    on_a.force = Vec3(-c.force[0], -c.force[1], -c.force[2]);
-    on_a.torque = Vec3(c.torque_a[0], c.torque_a[1], c.torque_a[2]);
-    on_b.force = Vec3(c.force[0], c.force[1], c.force[2]);
-    on_b.torque = Vec3(c.torque_b[0], c.torque_b[1], c.torque_b[2]);
+    if (point.overlap > k.max_fraction * std::min(ra, rb)) k.guard->report(p);
+    point.relative_velocity =
+        relative_velocity(k.velocity[a], k.omega[a], point.lever_a, k.velocity[b], k.omega[b], point.lever_b);
+    ContactAssembler<Law> contact(k.table->between(k.templ[a], k.templ[b]), k.dt);
+    contact.begin_group(GroupRule::kSum);
+    contact.add(point, OneSpring{&k.spring[p]});
+    contact.end_group();
+    contact.write_pair(k.slots, p);
   }
 }
 
@@ -56,7 +54,6 @@ struct SphereSphere {
   template <class Law>
   static void collide(World& world, const StepContext& ctx, KernelOutput& out) {
     PairList<Vec3>& pairs = world.contacts.sphere_sphere;
-    // Scalar code on purpose, see contact_law.hpp.
     const PairKernel<Law> kernel{pairs.a.data(),
                                  pairs.b.data(),
                                  world.position.data(),

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "polydem/contact_law.hpp"
+#include "polydem/contact_assembler.hpp"
 #include "polydem/error.hpp"
 #include "polydem/geometry.hpp"
 
@@ -107,92 +107,86 @@ bool shadowed(const std::vector<Wall>& walls, const Touch* touches, int count, i
   return false;
 }
 
+// A touch waiting for its group: clusters combine their touches per wall.
+struct WallPoint {
+  std::uint32_t wall;
+  ForcePoint point;
+};
+
 struct SphereWall {
   template <class Law>
-  static void collide(World& world, const StepContext& ctx, KernelOutput& result) {
+  static void collide(World& world, const StepContext& ctx, KernelOutput& out) {
     const std::vector<Wall>& walls = ctx.scene.walls;
     const std::vector<ShapeTemplate>& templates = ctx.scene.templates;
     const NeighbourLists& lists = ctx.lists;
     const ContactTable<Law>& table = ctx.tables.get<Law>();
-    const MultiContact mode = ctx.scene.multi_contact;
-    const double dt = ctx.dt;
-    BodyContribution* out = result.slots;
-    OverlapGuard& guard = result.guard;
-    const std::size_t n = world.body_count();
-    const double max_fraction = guard.max_fraction();
-    ctx.parallel.parallel_for(n, 128, [&](std::size_t begin, std::size_t end) {
+    const GroupRule cluster_rule =
+        ctx.scene.multi_contact == MultiContact::kMean ? GroupRule::kMean : GroupRule::kSum;
+    const double max_fraction = out.guard.max_fraction();
+    ctx.parallel.parallel_for(world.body_count(), 128, [&](std::size_t begin, std::size_t end) {
       thread_local PointSprings old;
+      thread_local std::vector<WallPoint> points;
       for (std::size_t i = begin; i < end; ++i) {
         if (world.kind[i] == ShapeKind::kPolyhedron) continue;  // polyhedron_wall.cpp
         PointSprings& springs = world.contacts.wall[i].springs;
-        const std::uint32_t cand_begin = lists.wall_offset[i], cand_end = lists.wall_offset[i + 1];
-        if (cand_begin == cand_end && springs.empty()) {
-          out[i] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
+        if (lists.wall_offset[i] == lists.wall_offset[i + 1] && springs.empty()) {
+          out.slots[i] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
           continue;
         }
         const ShapeTemplate& shape = templates[world.template_index[i]];
         const bool cluster = world.kind[i] == ShapeKind::kCluster;
-        const typename Law::Coefficients& coeff = table.with_wall(world.template_index[i]);
-        // The previous springs are read from a copy; the new ones replace them.
-        old.assign(springs.begin(), springs.end());
-        springs.clear();
-        // Spheres: every touch adds. Clusters: per wall, the mean over its contact points (eqs. 3-4).
-        Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-        Vec3 wall_force[kMaxWalls], wall_torque[kMaxWalls];
-        int wall_contacts[kMaxWalls];
-        if (cluster) std::fill_n(wall_contacts, walls.size(), 0);
+        // The touches of every contact sphere; the wall is body A, the sphere body B.
+        points.clear();
         for (std::size_t k = 0; k < shape.sphere_radii.size(); ++k) {
-          const bool at_center = shape.sphere_centers[k].isZero(0.0);
           const Vec3& p = cluster ? world.element_position[world.element_begin[i] + k] : world.position[i];
           const double r = shape.sphere_radii[k];
-          const Vec3 velocity =
-              at_center ? world.velocity[i]
-                        : Vec3(world.velocity[i] + world.angular_velocity[i].cross(p - world.position[i]));
           Touch touches[32];
           const int count = find_touches(world, walls, lists, i, p, r, touches);
           for (int m = 0; m < count; ++m) {
             const Touch& tm = touches[m];
             if (shadowed(walls, touches, count, m)) continue;
             const double dist = std::sqrt(tm.dist_sq);
-            const Vec3 normal =
+            ForcePoint point;
+            point.normal =
                 dist > 1e-12 * r ? Vec3((p - tm.point) / dist) : walls[tm.wall].normals[tm.triangle];
-            const double overlap = r - dist;
-            if (overlap > max_fraction * r) guard.report(i);
-            const std::uint64_t key = tm.key | (static_cast<std::uint64_t>(k) << 56);
-            Vec3 spring = find_spring(old.data(), old.size(), key);
-            const Vec3 v_contact = velocity + world.angular_velocity[i].cross(-r * normal);
-            const Vec3 relative = v_contact - world.wall_velocity[tm.wall];
-            Vec3 fc;
-            Law::force(coeff, ContactKinematics{normal.data(), overlap, relative.data(), r}, spring.data(),
-                       dt, fc.data());
-            Vec3 tc = (-r * normal).cross(fc);
-            springs.push_back(PointSpring{key, spring});
-            if (!cluster) {
-              f += fc;
-              t += tc;
-              continue;
-            }
-            if (!at_center) tc += (p - world.position[i]).cross(fc);
-            int& c = wall_contacts[tm.wall];
-            wall_force[tm.wall] = c == 0 ? fc : Vec3(wall_force[tm.wall] + fc);
-            wall_torque[tm.wall] = c == 0 ? tc : Vec3(wall_torque[tm.wall] + tc);
-            ++c;
+            point.overlap = r - dist;
+            if (point.overlap > max_fraction * r) out.guard.report(i);
+            // Lever from the body's centre of mass: through the sub-sphere's centre for clusters (eq. 4).
+            point.lever_b = -r * point.normal;
+            if (!shape.sphere_centers[k].isZero(0.0)) point.lever_b = p - world.position[i] + point.lever_b;
+            point.lever_a = Vec3::Zero();
+            point.relative_velocity =
+                relative_velocity(world.wall_velocity[tm.wall], Vec3::Zero(), Vec3::Zero(), world.velocity[i],
+                                  world.angular_velocity[i], point.lever_b);
+            point.radius = r;  // a flat wall
+            point.key = tm.key | (static_cast<std::uint64_t>(k) << 56);
+            points.push_back(WallPoint{tm.wall, point});
           }
         }
-        if (cluster) {
-          for (std::size_t w = 0; w < walls.size(); ++w) {
-            const int c = wall_contacts[w];
-            if (c == 0) continue;
-            if (mode == MultiContact::kMean && c > 1) {
-              f += wall_force[w] * (1.0 / c);
-              t += wall_torque[w] * (1.0 / c);
-            } else {
-              f += wall_force[w];
-              t += wall_torque[w];
-            }
+        // The previous springs are read from a copy; the new ones replace them.
+        old.assign(springs.begin(), springs.end());
+        springs.clear();
+        const KeyedSprings keyed{old.data(), old.size(), &springs};
+        ContactAssembler<Law> contact(table.with_wall(world.template_index[i]), ctx.dt);
+        if (!cluster) {
+          // A sphere: every touch adds.
+          contact.begin_group(GroupRule::kSum);
+          for (const WallPoint& wp : points) contact.add(wp.point, keyed);
+          contact.end_group();
+        } else {
+          // A cluster: per wall, in wall order, the mean (or sum) over its contact points (eqs. 3-4).
+          std::stable_sort(points.begin(), points.end(),
+                           [](const WallPoint& x, const WallPoint& y) { return x.wall < y.wall; });
+          for (std::size_t first = 0; first < points.size();) {
+            contact.begin_group(cluster_rule);
+            std::size_t next = first;
+            for (; next < points.size() && points[next].wall == points[first].wall; ++next)
+              contact.add(points[next].point, keyed);
+            contact.end_group();
+            first = next;
           }
         }
-        out[i] = BodyContribution{f, t};
+        out.slots[i] = contact.on_b();
       }
     });
   }

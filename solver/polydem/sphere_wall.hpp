@@ -14,9 +14,6 @@
 
 namespace polydem {
 
-// At most this many walls in a scene (per-wall accumulators of cluster contacts live on the stack).
-inline constexpr std::size_t kMaxWalls = 64;
-
 // PairKind::kSphereWall: writes each sphere or cluster body's total wall force and torque into its slot
 // (polyhedra are left alone). A sphere body sums its touches; a cluster body takes, per wall, the mean
 // (or sum, per particles.multi_contact) over its contact spheres' touches with that wall. Bodies deeper

@@ -1,4 +1,4 @@
-#include "polydem/patch_force.hpp"
+#include "polydem/polyhedron_patch.hpp"
 
 #include <algorithm>
 #include <limits>
