@@ -102,8 +102,22 @@ struct InsertionBatch {
 struct HopperProbe {
   double floor_z =
       0.0;  // m: orifice plane; a body whose centre is below floor_z - bounding radius is discharged
-  double sink_z = -0.1;        // m: bodies whose centre falls below this are removed from the simulation
-  double gate_open_end = 0.0;  // s: time at which the orifice is fully open (for postproc windows)
+  double sink_z = -0.1;          // m: bodies whose centre falls below this are removed from the simulation
+  double gate_open_start = 0.0;  // s: time at which the gate starts to open (the settled-bed record)
+  double gate_open_end = 0.0;    // s: time at which the orifice is fully open (for postproc windows)
+};
+
+// When the run driver may end a run before the end time (run.hpp): the hopper is empty, or the flow has
+// stopped, meaning no body has been discharged for `idle_time`, the kinetic energy of the bodies per
+// kilogram in the hopper is at most `kinetic_energy` and no body in the hopper is faster than
+// `max_speed`. Never before the orifice is fully open plus `margin`, so the start of the discharge is
+// always seen.
+struct StopCriterion {
+  bool enabled = false;
+  double idle_time = 1.0;        // s
+  double kinetic_energy = 1e-6;  // J/kg (translation and rotation)
+  double max_speed = 1e-3;       // m/s
+  double margin = 0.5;           // s after the orifice is fully open
 };
 
 struct OutputSettings {
@@ -129,10 +143,17 @@ struct Scene {
   // s: every batch must have entered by then (the gate starts to open), else the run stops with an error.
   double insertion_deadline = std::numeric_limits<double>::infinity();
   HopperProbe probe;
+  StopCriterion stop;
   OutputSettings output;
   std::uint64_t seed = 1;
   // Every scene key with its resolved value, in file order, for run.json.
   std::vector<std::pair<std::string, std::string>> resolved;
+  // The files the scene was read from (the scene file, the files it includes, shape templates and wall
+  // meshes), and a hash over the resolved values and the bytes of the shape and mesh files: two runs
+  // with the same hash started from the same simulation input, whatever the comments or the layout of
+  // the scene files (run.json).
+  std::vector<std::string> input_files;
+  std::uint64_t input_hash = 0;
   // Things worth telling the user when the scene loads (template mass properties, ...).
   std::vector<std::string> notes;
 };

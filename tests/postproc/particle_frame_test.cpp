@@ -198,5 +198,147 @@ TEST(ParticleFrame, CorruptOrMissingFileNamesTheFile) {
   EXPECT_EQ(read_error(absent), absent.string() + ": missing");
 }
 
+// --- damage VTK's reader does not survive: regressions found by fuzz/particle_frame_fuzzer.cpp ----------
+
+// The text of a frame written by the synthetic writer (appended raw LZ4, as the solver writes).
+std::string frame_text(const ScratchDir& dir, int points_per_body = 1) {
+  const auto file = dir.path() / "source.vtu";
+  write_particle_frame(file, SyntheticFrame{0.5, {body(1, 1.0, 1.0, points_per_body), body(2, 1.0, -1.0)}},
+                       SyntheticRunSettings{});
+  return read_text(file);
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// One flipped byte in a type attribute made VTK's reader dereference a null array (SIGSEGV).
+TEST(ParticleFrame, UnknownArrayTypeIsAnErrorNotACrash) {
+  ScratchDir dir;
+  const auto file = dir.path() / "particles_000000.vtu";
+  const std::string text = frame_text(dir);
+  write_text(file, replaced(text, "type=\"Float64\" Name=\"probe_floor_z\"",
+                            "type=\"Float08\" Name=\"probe_floor_z\""));
+  EXPECT_EQ(read_error(file),
+            file.string() +
+                ": <DataArray Name=\"probe_floor_z\">: type \"Float08\" is not a VTK array type "
+                "this reader accepts");
+  write_text(file, replaced(text, "type=\"Float64\" Name=\"mass\"", "type=\"Fl-at64\" Name=\"mass\""));
+  EXPECT_NE(read_error(file).find("type \"Fl-at64\" is not a VTK array type"), std::string::npos);
+}
+
+// A 7 kB frame whose compressed header claimed 3.2 GB blocks made VTK allocate them before reading.
+TEST(ParticleFrame, CompressedHeaderLargerThanTheFileIsRefused) {
+  ScratchDir dir;
+  const auto file = dir.path() / "particles_000000.vtu";
+  std::string text = frame_text(dir);
+  const std::size_t word = text.find("header_type=\"UInt64\"") != std::string::npos ? 8 : 4;
+  // The id array's header: [blocks, block size, last block size, compressed sizes...] at its offset.
+  const auto id_at = text.find("Name=\"id\"");
+  const auto offset_at = text.find("offset=\"", id_at) + 8;
+  const std::size_t offset = std::stoul(text.substr(offset_at, text.find('"', offset_at) - offset_at));
+  const std::size_t data = text.find('_', text.find("<AppendedData")) + 1;
+  // Little-endian: the largest block size the word holds.
+  const std::size_t block_size_word = data + offset + word;
+  for (std::size_t byte = 0; byte < word; ++byte)
+    text[block_size_word + byte] = byte + 1 < word ? '\xff' : '\x7f';
+  write_text(file, text);
+  EXPECT_EQ(read_error(file).rfind(
+                file.string() + ": <DataArray Name=\"id\">: binary data header gives block sizes", 0),
+            0u)
+      << read_error(file);
+}
+
+// VTK reads every child of <FieldData> as an array: a mangled element name ("Dat-1rray") slipped past a
+// check of <DataArray> elements only, and its compressed header asked for 3 GB.
+TEST(ParticleFrame, ElementsOtherThanDataArraysInADataSectionAreRefused) {
+  ScratchDir dir;
+  const auto file = dir.path() / "particles_000000.vtu";
+  write_text(file, replaced(frame_text(dir), "<DataArray type=\"Float64\" Name=\"time\"",
+                            "<Dat-1rray type=\"Float64\" Name=\"time\""));
+  EXPECT_EQ(
+      read_error(file),
+      file.string() + ": <FieldData> holds a <Dat-1rray> element; only <DataArray> elements belong there");
+}
+
+// A frame in VTK's ASCII format with three single-point bodies; `offsets` as written in <Cells>.
+std::string ascii_frame(const std::string& offsets) {
+  std::string fields;
+  for (const char* name :
+       {"time", "format_version", "probe_floor_z", "initial_mass", "discharged_mass", "gate_open_end_time"}) {
+    fields += std::string("<DataArray type=\"Float64\" Name=\"") + name +
+              "\" NumberOfTuples=\"1\" format=\"ascii\">" +
+              (name == std::string("format_version") ? "2" : "0") + "</DataArray>\n";
+  }
+  return "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" "
+         "byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n<FieldData>\n" +
+         fields +
+         "</FieldData>\n<Piece NumberOfPoints=\"3\" NumberOfCells=\"3\">\n<PointData>\n"
+         "<DataArray type=\"Int64\" Name=\"id\" format=\"ascii\">0 1 2</DataArray>\n"
+         "<DataArray type=\"Float64\" Name=\"mass\" format=\"ascii\">1 1 1</DataArray>\n"
+         "<DataArray type=\"Float64\" Name=\"center\" NumberOfComponents=\"3\" format=\"ascii\">0 0 1 0 0 2 "
+         "0 0 "
+         "3</DataArray>\n"
+         "<DataArray type=\"Float64\" Name=\"bounding_radius\" format=\"ascii\">0.1 0.1 0.1</DataArray>\n"
+         "</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">0 0 "
+         "1 0 0 "
+         "2 0 0 3</DataArray>\n</Points>\n<Cells>\n"
+         "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">0 1 2</DataArray>\n"
+         "<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">" +
+         offsets +
+         "</DataArray>\n"
+         "<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">1 1 1</DataArray>\n"
+         "</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+}
+
+// VTK takes the last cell offset as the connectivity array's length and aborts (SIGABRT, release builds
+// too) when allocating 3e10 entries fails; the offset is checked against the array first.
+TEST(ParticleFrame, CellOffsetsBeyondTheConnectivityAreRefused) {
+  ScratchDir dir;
+  const auto file = dir.path() / "particles_000000.vtu";
+  write_text(file, ascii_frame("1 2 3"));
+  ASSERT_EQ(read_error(file), "") << "the undamaged frame reads";
+  write_text(file, ascii_frame("1 2 30064771334"));
+  EXPECT_EQ(read_error(file).rfind(file.string() +
+                                       ": <DataArray Name=\"offsets\">: the cells end at connectivity entry "
+                                       "30064771334, but the connectivity array holds",
+                                   0),
+            0u)
+      << read_error(file);
+  write_text(file, ascii_frame("1 2 -3"));
+  EXPECT_NE(read_error(file).find("the cells end at connectivity entry -3"), std::string::npos)
+      << read_error(file);
+}
+
+// Two cell arrays of one name made VTK's reader read into an array it never created (SIGSEGV in
+// polydem-post, release builds too); arrays are keyed by name, so each section's names must be unique.
+TEST(ParticleFrame, TwoArraysOfOneNameInASectionAreRefused) {
+  ScratchDir dir;
+  const auto file = dir.path() / "particles_000000.vtu";
+  const std::string cell_array =
+      "<DataArray type=\"Float64\" Name=\"angular_velocity\" format=\"ascii\">0 0 0</DataArray>\n";
+  write_text(file, replaced(ascii_frame("1 2 3"), "</PointData>\n",
+                            "</PointData>\n<CellData>\n" + cell_array + cell_array + "</CellData>\n"));
+  EXPECT_EQ(read_error(file), file.string() + ": <CellData> holds two arrays named 'angular_velocity'");
+  write_text(file, replaced(ascii_frame("1 2 3"), "Name=\"bounding_radius\" ", ""));
+  EXPECT_EQ(read_error(file), file.string() + ": <PointData> holds a DataArray without a Name");
+}
+
+TEST(ParticleFrame, DeclaredCountsBeyondTheFileAreRefused) {
+  ScratchDir dir;
+  const auto file = dir.path() / "particles_000000.vtu";
+  const std::string text = frame_text(dir);
+  write_text(file, replaced(text, "NumberOfPoints=\"2\"", "NumberOfPoints=\"99999999999\""));
+  EXPECT_EQ(read_error(file),
+            file.string() + ": <Piece>: NumberOfPoints=\"99999999999\" is not a count this file can hold");
+  write_text(file, replaced(text, "NumberOfPoints=\"2\"", "NumberOfPoints=\"-1\""));
+  EXPECT_NE(read_error(file).find("NumberOfPoints=\"-1\" is not a count"), std::string::npos);
+  write_text(file, replaced(text, "NumberOfComponents=\"3\"", "NumberOfComponents=\"3e9\""));
+  EXPECT_NE(read_error(file).find("NumberOfComponents=\"3e9\" is not a count"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace polydem
