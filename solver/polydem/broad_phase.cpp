@@ -75,36 +75,50 @@ bool BroadPhase::needs_rebuild(const World& world) const {
 }
 
 void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Parallelism& parallel) {
+  bin_bodies(world);
+  PairCandidates by_kind = candidate_pairs(world, parallel);
+  world.contacts.merge(std::move(by_kind));
+  file_pair_slots(world);
+  find_wall_triangles(world, walls, parallel);
+  reference_position_ = world.position;
+  reference_orientation_ = world.orientation;
+  reference_wall_offset_ = world.wall_offset;
+  valid_ = true;
+}
+
+// The cell grid over the domain, cells at least one body diameter plus the skin wide; bodies outside it
+// (falling out of the orifice) go to the border cells.
+void BroadPhase::bin_bodies(const World& world) {
   const std::size_t n = world.body_count();
   double max_radius = 0.0;
   for (double r : world.radius) max_radius = std::max(max_radius, r);
-  const double cell = std::max(2.0 * max_radius + skin_, 1e-6);
-
-  // Cell grid over the domain; bodies outside it (falling out of the orifice) go to the border cells.
+  cell_ = std::max(2.0 * max_radius + skin_, 1e-6);
   const Vec3 extent = domain_hi_ - domain_lo_;
-  int dims[3];
-  for (int k = 0; k < 3; ++k) dims[k] = std::clamp(static_cast<int>(extent[k] / cell) + 1, 1, 1024);
-  const std::size_t cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+  for (int k = 0; k < 3; ++k) dims_[k] = std::clamp(static_cast<int>(extent[k] / cell_) + 1, 1, 1024);
+  const std::size_t cells = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
   auto cell_coord = [&](const Vec3& p, int k) {
-    return std::clamp(static_cast<int>(std::floor((p[k] - domain_lo_[k]) / cell)), 0, dims[k] - 1);
+    return std::clamp(static_cast<int>(std::floor((p[k] - domain_lo_[k]) / cell_)), 0, dims_[k] - 1);
   };
   body_cell_.resize(n);
   cell_start_.assign(cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& p = world.position[i];
     const std::size_t c =
-        (static_cast<std::size_t>(cell_coord(p, 2)) * dims[1] + cell_coord(p, 1)) * dims[0] +
+        (static_cast<std::size_t>(cell_coord(p, 2)) * dims_[1] + cell_coord(p, 1)) * dims_[0] +
         cell_coord(p, 0);
     body_cell_[i] = static_cast<std::uint32_t>(c);
     ++cell_start_[c + 1];
   }
   for (std::size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_bodies_.resize(n);
-  {
-    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) cell_bodies_[fill[body_cell_[i]]++] = static_cast<std::uint32_t>(i);
-  }
+  std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) cell_bodies_[fill[body_cell_[i]]++] = static_cast<std::uint32_t>(i);
+}
 
+// Every pair within reach (bounding spheres plus the skin), sorted by (a, b), split by pair kind
+// (pair_kind.hpp) keeping that order within each list.
+PairCandidates BroadPhase::candidate_pairs(const World& world, const Parallelism& parallel) {
+  const int* dims = dims_;
   // Visits the partners j > i of body i within reach, in increasing j.
   auto for_each_partner = [&](std::size_t i, auto&& emit) {
     const std::uint32_t c = body_cell_[i];
@@ -133,25 +147,24 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
     std::sort(found.begin(), found.end());
     for (std::uint32_t j : found) emit(j);
   };
-
   struct Candidate {
     std::uint32_t a, b;
   };
   std::vector<Candidate> candidates;
-  collect_per_body(n, parallel, counts_, candidates, [&](std::size_t i, auto&& emit) {
+  collect_per_body(world.body_count(), parallel, counts_, candidates, [&](std::size_t i, auto&& emit) {
     for_each_partner(i, [&](std::uint32_t j) { emit(Candidate{static_cast<std::uint32_t>(i), j}); });
   });
-
-  // Split by pair kind (pair_kind.hpp), keeping the (a, b) order within each list; the store carries the
-  // history of persisting pairs over.
   PairCandidates by_kind;
   for (const auto [a, b] : candidates) {
     CandidatePairs& list = by_kind[index_of(pair_kind(world.kind[a], world.kind[b]))];
     list.a.push_back(a), list.b.push_back(b);
   }
-  world.contacts.merge(std::move(by_kind));
+  return by_kind;
+}
 
-  // Body -> force slots of its pairs, in slot order (SlotLayout).
+// Body -> force slots of its pairs, in slot order (SlotLayout).
+void BroadPhase::file_pair_slots(const World& world) {
+  const std::size_t n = world.body_count();
   const SlotLayout layout = world.contacts.slot_layout();
   lists_.pair_offset.assign(n + 1, 0);
   world.contacts.for_each_pair_list([&](PairKind, const auto& list) {
@@ -160,18 +173,19 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
   });
   for (std::size_t i = 0; i < n; ++i) lists_.pair_offset[i + 1] += lists_.pair_offset[i];
   lists_.pair_refs.resize(lists_.pair_offset[n]);
-  {
-    std::vector<std::uint32_t> fill(lists_.pair_offset.begin(), lists_.pair_offset.end() - 1);
-    world.contacts.for_each_pair_list([&](PairKind k, const auto& list) {
-      const std::size_t first = layout.pair_slot(k);
-      for (std::size_t p = 0; p < list.size(); ++p) {
-        lists_.pair_refs[fill[list.a[p]]++] = static_cast<std::uint32_t>(first + 2 * p);
-        lists_.pair_refs[fill[list.b[p]]++] = static_cast<std::uint32_t>(first + 2 * p + 1);
-      }
-    });
-  }
+  std::vector<std::uint32_t> fill(lists_.pair_offset.begin(), lists_.pair_offset.end() - 1);
+  world.contacts.for_each_pair_list([&](PairKind k, const auto& list) {
+    const std::size_t first = layout.pair_slot(k);
+    for (std::size_t p = 0; p < list.size(); ++p) {
+      lists_.pair_refs[fill[list.a[p]]++] = static_cast<std::uint32_t>(first + 2 * p);
+      lists_.pair_refs[fill[list.b[p]]++] = static_cast<std::uint32_t>(first + 2 * p + 1);
+    }
+  });
+}
 
-  // Wall triangles within reach of each body, at the walls' current pose.
+// Wall triangles within reach of each body, at the walls' current pose.
+void BroadPhase::find_wall_triangles(const World& world, const std::vector<Wall>& walls,
+                                     const Parallelism& parallel) {
   auto for_each_triangle = [&](std::size_t i, auto&& emit) {
     const Vec3& p = world.position[i];
     // Polyhedra meet wall prisms, which reach behind the triangle (polyhedron_wall.hpp).
@@ -193,12 +207,7 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
       }
     }
   };
-  collect_per_body(n, parallel, lists_.wall_offset, lists_.wall_refs, for_each_triangle);
-
-  reference_position_ = world.position;
-  reference_orientation_ = world.orientation;
-  reference_wall_offset_ = world.wall_offset;
-  valid_ = true;
+  collect_per_body(world.body_count(), parallel, lists_.wall_offset, lists_.wall_refs, for_each_triangle);
 }
 
 }  // namespace polydem

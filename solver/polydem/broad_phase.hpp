@@ -42,6 +42,12 @@ class BroadPhase {
   void invalidate() { valid_ = false; }
 
  private:
+  // The phases of rebuild.
+  void bin_bodies(const World& world);
+  PairCandidates candidate_pairs(const World& world, const Parallelism& parallel);
+  void file_pair_slots(const World& world);
+  void find_wall_triangles(const World& world, const std::vector<Wall>& walls, const Parallelism& parallel);
+
   double skin_;
   double wall_prism_depth_;
   Vec3 domain_lo_, domain_hi_;
@@ -50,6 +56,8 @@ class BroadPhase {
   std::vector<Quat> reference_orientation_;
   std::vector<Vec3> reference_wall_offset_;
   NeighbourLists lists_;
+  double cell_ = 0.0;  // m, grid cell size of the last rebuild
+  int dims_[3] = {1, 1, 1};
   // Scratch kept between rebuilds to avoid reallocating.
   std::vector<std::uint32_t> cell_start_, cell_bodies_, body_cell_, counts_;
 };

@@ -216,7 +216,7 @@ struct PolyhedronWall {
       thread_local Scratch scratch;
       WallCounts counts;
       for (std::size_t i = begin; i < end; ++i) {
-        if (w.kind[i] != ShapeKind::kPolyhedron) continue;
+        if (wall_kind(w.kind[i]) != PairKind::kPolyhedronWall) continue;
         WallHistory& history = w.contacts.wall[i];
         out.slots[i] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
         if (ctx.lists.wall_offset[i] == ctx.lists.wall_offset[i + 1] && history.springs.empty() &&

@@ -127,7 +127,7 @@ struct SphereWall {
       thread_local PointSprings old;
       thread_local std::vector<WallPoint> points;
       for (std::size_t i = begin; i < end; ++i) {
-        if (world.kind[i] == ShapeKind::kPolyhedron) continue;  // polyhedron_wall.cpp
+        if (wall_kind(world.kind[i]) != PairKind::kSphereWall) continue;
         PointSprings& springs = world.contacts.wall[i].springs;
         if (lists.wall_offset[i] == lists.wall_offset[i + 1] && springs.empty()) {
           out.slots[i] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
