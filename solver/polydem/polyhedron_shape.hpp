@@ -109,6 +109,11 @@ class PolyhedronShape {
 
  private:
   PolyhedronShape() = default;
+  // The phases of from_triangles that fill the shape (polyhedron_shape.cpp).
+  void keep_corners(const std::vector<Vec3>& vertices, std::vector<std::vector<int>>& loops);
+  void build_faces(const std::vector<std::vector<int>>& loops, const std::vector<int>& loop_triangle,
+                   const std::string& where, double plane_tolerance);
+  void build_adjacency();
   struct Csr {
     std::vector<int> offsets;  // size n + 1
     std::vector<int> items;

@@ -36,8 +36,9 @@ struct Wall {
   WallMotion motion;
 };
 
-// Welds vertices closer than weld_tolerance (m), drops nothing else, derives normals, facets and edge
-// ids. Throws InputError (naming `label`) for degenerate triangles or non-finite coordinates.
+// Welds vertices closer than weld_tolerance (m; numbered in order of first appearance, mesh_topology.hpp),
+// drops nothing else, derives normals, facets and edge ids. Throws InputError (naming `label`) for
+// degenerate triangles or non-finite coordinates.
 Wall build_wall(std::string name, std::vector<Vec3> vertices, std::vector<std::array<int, 3>> triangles,
                 const std::string& label, double weld_tolerance = 1e-9);
 
