@@ -1,6 +1,6 @@
 // polydem-make-clusters: writes a multi-sphere template (.clu) that approximates a closed convex mesh with
 // N inscribed sub-spheres (paper section 2.2; CLS1/2/3 = 30/20/10 sub-spheres approximating PS1, PS2 and
-// the cube, section 4). The fit is fit_spheres_in_convex_mesh in polydem/cluster_shape.cpp: greedy maximum
+// the cube, section 4). The fit is fit_spheres_in_convex_mesh in tools/sphere_fit.cpp: greedy maximum
 // coverage of the mesh volume by inscribed spheres, deterministic for given options.
 //
 // The file is written in the mesh frame with bounding_radius = the largest vertex distance from the mesh
@@ -17,6 +17,7 @@
 #include "polydem/cluster_shape.hpp"
 #include "polydem/error.hpp"
 #include "polydem/wall_mesh.hpp"
+#include "sphere_fit.hpp"
 
 namespace po = boost::program_options;
 

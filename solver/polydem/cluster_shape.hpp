@@ -1,11 +1,12 @@
 // Multi-sphere ("cluster") particle templates, the paper's section 2.2: a rigid body made of overlapping
 // sub-spheres whose positions follow the master particle through eqs. 1-2. This file holds the template
-// side only: the .clu file format, the mass properties of the union of the sub-spheres, the principal-axes
-// body frame, and the generator that inscribes N spheres into a convex mesh (tools/make_clusters).
+// side only: the .clu file format, the mass properties of the union of the sub-spheres and the
+// principal-axes body frame. The generator that inscribes N spheres into a convex mesh is a tool
+// (tools/sphere_fit.hpp, tools/make_clusters.cpp).
 //
 // Why the union and not the sum: sub-spheres overlap, so summing 4/3 pi r^3 counts the overlaps several
-// times. For CLS1 that would overstate the mass sevenfold and, through the 15 kg fill, change the
-// particle count (shared/reference/paper-numbers.md, section 3). The union has no closed form for more than
+// times. For CLS1 that would overstate the mass sevenfold and, through the 15 kg fill (the same mass
+// for every shape in the paper's runs), change the particle count. The union has no closed form for more than
 // two spheres, so it is integrated on an adaptive octree whose error is bounded rigorously:
 //
 //   Every octree box is tested exactly against each sphere (nearest and farthest box point). A box inside
@@ -113,26 +114,5 @@ class ClusterShape {
   Mat3 axes_ = Mat3::Identity();
   double bounding_radius_ = 0.0;
 };
-
-// Generator settings for inscribing spheres into a closed convex mesh.
-struct SphereFitSettings {
-  int sphere_count = 0;
-  int grid_cells = 96;       // sample cells along the longest side of the mesh's bounding box
-  int candidate_stride = 2;  // candidate centres on a lattice of this many sample spacings
-  double min_radius = 0.0;   // m; candidate spheres smaller than this are not used
-};
-
-struct SphereFit {
-  std::vector<SubSphere> spheres;  // in the mesh frame, in the order they were placed
-  double polyhedron_volume = 0.0;  // m^3, exact (divergence theorem)
-  double sample_spacing = 0.0;     // m
-};
-
-// Greedy maximum-coverage fit (see cluster_shape.cpp for the algorithm). Deterministic. Throws InputError
-// naming `label` if the mesh is not closed, convex and outward-wound, or if fewer than
-// settings.sphere_count spheres can each add uncovered volume.
-SphereFit fit_spheres_in_convex_mesh(const std::vector<Vec3>& vertices,
-                                     const std::vector<std::array<int, 3>>& triangles,
-                                     const SphereFitSettings& settings, const std::string& label);
 
 }  // namespace polydem

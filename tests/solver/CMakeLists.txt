@@ -10,6 +10,9 @@ foreach(name IN LISTS POLYDEM_SOLVER_TESTS)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE polydem GTest::gtest_main VTK::CommonCore VTK::CommonDataModel VTK::IOXML
                         VTK::IOGeometry)
+  if(name STREQUAL "cluster_shape_test")
+    target_link_libraries(${name} PRIVATE polydem-sphere-fit)  # the generator of the templates (tools/)
+  endif()
   target_compile_definitions(${name} PRIVATE POLYDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              POLYDEM_SOLVE_BIN="$<TARGET_FILE:polydem-solve>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

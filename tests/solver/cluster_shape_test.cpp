@@ -12,6 +12,7 @@
 
 #include "polydem/cluster_shape.hpp"
 #include "polydem/error.hpp"
+#include "sphere_fit.hpp"
 
 namespace polydem {
 namespace {
