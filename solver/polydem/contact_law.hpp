@@ -11,9 +11,10 @@
 //                                              s, the shortest contact the time step must resolve;
 //   static void L::force(const Coefficients&, const ContactKinematics&, double* spring, double dt,
 //                        double* force);       N, on body B; the spring (m) is updated.
-// and one entry in ContactLaws below, at the position of its ContactLaw value (scene.hpp). The kernels
-// are instantiated for every law in the list and the solver picks one per contact model, once per step,
-// outside every loop, so a law costs no call per contact point.
+// and one entry in ContactLaws (contact_laws.hpp), at the position of its ContactLaw value (scene.hpp).
+// The kernels are instantiated for every law in the list and the solver picks one per contact model, once
+// per step, outside every loop, so a law costs no call per contact point. The laws: LinearSpringDashpot
+// below, HertzMindlin (hertz_mindlin.hpp).
 //
 // The paper's law (Hoehner et al. 2012, 2.1), LinearSpringDashpot:
 // Normal: linear spring-dashpot, F_n = k_n delta - c_n v_n, with c_n from the restitution coefficient
@@ -27,10 +28,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
-#include <string>
-#include <tuple>
-#include <type_traits>
 
 #include "polydem/scene.hpp"
 #include "polydem/types.hpp"
@@ -106,39 +103,5 @@ struct LinearSpringDashpot {
     force[2] = normal_magnitude * n[2] + tz;
   }
 };
-
-// Every law the solver can run, at the index of its ContactLaw value.
-using ContactLaws = std::tuple<LinearSpringDashpot>;
-inline constexpr std::size_t kContactLawCount = std::tuple_size_v<ContactLaws>;
-
-template <class Law, class... Laws>
-constexpr std::size_t position_in(std::tuple<Laws...>*) {
-  constexpr bool same[] = {std::is_same_v<Law, Laws>...};
-  for (std::size_t i = 0; i < sizeof...(Laws); ++i) {
-    if (same[i]) return i;
-  }
-  return sizeof...(Laws);
-}
-// The position of a law in ContactLaws, which is its ContactLaw value.
-template <class Law>
-inline constexpr std::size_t kLawPosition = position_in<Law>(static_cast<ContactLaws*>(nullptr));
-
-inline std::size_t law_index(ContactLaw law) {
-  const auto i = static_cast<std::size_t>(law);
-  if (i >= kContactLawCount)
-    throw std::invalid_argument("contact law " + std::to_string(i) + " is not built into this solver");
-  return i;
-}
-
-// f(L{}) for the law `law` names: the one switch from a scene's law to its type.
-template <class F, std::size_t I = 0>
-decltype(auto) with_contact_law(ContactLaw law, F&& f) {
-  if constexpr (I + 1 < kContactLawCount) {
-    if (law_index(law) != I) return with_contact_law<F, I + 1>(law, std::forward<F>(f));
-  } else {
-    law_index(law);
-  }
-  return f(std::tuple_element_t<I, ContactLaws>{});
-}
 
 }  // namespace polydem

@@ -6,7 +6,7 @@
 #include <tuple>
 #include <vector>
 
-#include "polydem/contact_law.hpp"
+#include "polydem/contact_laws.hpp"
 #include "polydem/scene.hpp"
 
 namespace polydem {

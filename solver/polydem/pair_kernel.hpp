@@ -3,7 +3,7 @@
 // A kernel resolves all contacts of its kind in one call: it reads the world and the step's context,
 // writes one force slot per contact side (its range of the SlotLayout), updates the contacts' history in
 // the contact store, and reports the first contact that is too deep. It is instantiated for every
-// contact law (contact_law.hpp); the solver picks the instantiation for the law of the kind's contact
+// contact law (contact_laws.hpp); the solver picks the instantiation for the law of the kind's contact
 // model (particle-particle or particle-wall) once per step. As in Box2D (b2StepContext, the [shape][shape]
 // function table of contact.c) and Jolt (CollisionDispatch), adding a pair kind is a kernel file, a row in
 // the shape table and a row in the registry (solver/DESIGN.md, "Adding a pair kind").
@@ -13,7 +13,7 @@
 #include <cstdint>
 
 #include "polydem/broad_phase.hpp"
-#include "polydem/contact_law.hpp"
+#include "polydem/contact_laws.hpp"
 #include "polydem/contact_table.hpp"
 #include "polydem/overlap_guard.hpp"
 #include "polydem/pair_kind.hpp"

@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "polydem/contact_laws.hpp"
 #include "polydem/error.hpp"
 
 namespace polydem {
@@ -92,6 +93,14 @@ double contact_duration(const ContactModel& model, double reduced_mass) {
   return kPi / std::sqrt(omega0_sq - gamma * gamma);
 }
 
+namespace {
+
+// The contact duration of the model's law (contact_law.hpp) for reduced mass m and effective radius R*.
+double law_contact_duration(const ContactModel& model, double reduced_mass, double radius) {
+  return with_contact_law(
+      model.law, [&](auto law) { return decltype(law)::contact_duration(model, reduced_mass, radius); });
+}
+
 // The mass a contact at the body's surface effectively moves: for a rotating body a push at lever arm L
 // accelerates the surface like a mass I_min / L^2, which for elongated clusters is less than m.
 double effective_mass(const ShapeTemplate& t) {
@@ -99,6 +108,8 @@ double effective_mass(const ShapeTemplate& t) {
   const double lever = t.bounding_radius;
   return std::min(t.mass, t.principal_inertia.minCoeff() / (lever * lever));
 }
+
+}  // namespace
 
 ShortestContact shortest_contact(const Scene& scene) {
   double shortest = std::numeric_limits<double>::infinity();
@@ -108,11 +119,13 @@ ShortestContact shortest_contact(const Scene& scene) {
     for (std::size_t b = a; b < scene.templates.size(); ++b) {
       const ShapeTemplate& tb = scene.templates[b];
       const double ma = effective_mass(ta), mb = effective_mass(tb);
-      const double tc = contact_duration(scene.particle_particle, ma * mb / (ma + mb));
+      const double tc = law_contact_duration(
+          scene.particle_particle, ma * mb / (ma + mb),
+          ta.bounding_radius * tb.bounding_radius / (ta.bounding_radius + tb.bounding_radius));
       if (tc < shortest) shortest = tc, which = ta.name + "-" + tb.name;
     }
     if (!scene.walls.empty()) {
-      const double tc = contact_duration(scene.particle_wall, effective_mass(ta));
+      const double tc = law_contact_duration(scene.particle_wall, effective_mass(ta), ta.bounding_radius);
       if (tc < shortest) shortest = tc, which = ta.name + "-wall";
     }
   }
