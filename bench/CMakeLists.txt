@@ -15,3 +15,7 @@ target_compile_definitions(bench-plane-query PRIVATE POLYDEM_SOURCE_DIR="${PROJE
 add_executable(bench-state-hashes state_hashes.cpp)
 target_link_libraries(bench-state-hashes PRIVATE polydem Boost::program_options)
 target_compile_definitions(bench-state-hashes PRIVATE POLYDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The same-law comparison with LIGGGHTS' model hertz (bench/liggghts_hertz/compare.py).
+add_executable(bench-hertz-impact liggghts_hertz/hertz_impact.cpp)
+target_link_libraries(bench-hertz-impact PRIVATE polydem Boost::program_options)
