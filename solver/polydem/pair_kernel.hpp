@@ -5,8 +5,9 @@
 // the contact store, and reports the first contact that is too deep. It is instantiated for every
 // contact law (contact_laws.hpp); the solver picks the instantiation for the law of the kind's contact
 // model (particle-particle or particle-wall) once per step. As in Box2D (b2StepContext, the [shape][shape]
-// function table of contact.c) and Jolt (CollisionDispatch), adding a pair kind is a kernel file, a row in
-// the shape table and a row in the registry (solver/DESIGN.md, "Adding a pair kind").
+// function table of contact.c) and Jolt (CollisionDispatch), adding a pair kind is a kernel file, its cells
+// in the shape table, a row in the registry and, for a body pair, a pair list in the contact store
+// (solver/DESIGN.md, "Extending the pipeline").
 #pragma once
 
 #include <array>

@@ -6,7 +6,7 @@
 // features kept in the pair's history), then the contact points (#1 or #2) on it.
 //
 // Force, approach #2: the weighted mean of the point forces, each point with the overlap -g, its own
-// velocity and its own tangential spring (patch_force.hpp; why in solver/DESIGN.md, "Polyhedra").
+// velocity and its own tangential spring (polyhedron_patch.hpp; why in solver/DESIGN.md, "Polyhedra").
 // Summation (particles.multi_contact = sum) multiplies the pair force and moments by the number of points.
 //
 // Approach #1 as the paper has it: one force from the law at the centroid of all points with one spring,

@@ -13,8 +13,8 @@
 //     inside the facet and the facet's interior vertices. What is left are the points #2 would find
 //     against the facet as one body;
 //   - approach #1 keeps the body's own vertices beyond the plane, each once.
-// The group's force is the weighted mean of its point forces (patch_force.hpp), as for polyhedron pairs;
-// different facets add.
+// The group's force is the weighted mean of its point forces (polyhedron_patch.hpp), as for polyhedron
+// pairs; different facets add.
 // The prism depth makes a wall as thick as that behind its face (it matters only at free edges, e.g. the
 // orifice rim); the overlap guard stops runs long before a vertex could pass through a prism.
 #pragma once

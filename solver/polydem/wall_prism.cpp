@@ -69,7 +69,7 @@ WallPrisms build_wall_prisms(const std::vector<Wall>& walls, double depth) {
   WallPrisms prisms(walls.size());
   for (std::size_t w = 0; w < walls.size(); ++w) {
     const Wall& wall = walls[w];
-    // Point-spring keys hold the triangle in 18 bits (patch_force.hpp).
+    // Point-spring keys hold the triangle in 18 bits (polyhedron_patch.hpp).
     if (wall.triangles.size() >= (1u << 18))
       throw InputError("wall '" + wall.name +
                        "': more than 262143 triangles are not supported with polyhedra");

@@ -172,8 +172,8 @@ TEST(PolyhedronResting, FaceDownApproachOne) {
 // A cube never lands exactly flat: tilted by 0.01 degrees about a horizontal axis, it lands on a corner
 // (the tilt lifts the far corners by 2.5e-6 m, nine times the resting overlap), rocks, and must come to
 // rest as the flat-dropped cube does; it is given 0.2 s to settle instead of 0.1 s. Same bounds, approach
-// #2 (patch_force.hpp: the weighted points give rocking a restoring moment and a dashpot). Approach #1 is
-// only reported: with one overlap at its own vertices it has no rocking stiffness (the paper's Fig. 5
+// #2 (polyhedron_patch.hpp: the weighted points give rocking a restoring moment and a dashpot). Approach #1
+// is only reported: with one overlap at its own vertices it has no rocking stiffness (the paper's Fig. 5
 // defect) and settles tilted (measured: 15 % short of m g / k_n at the centre, drifting 2e-8 m).
 TEST(PolyhedronResting, TiltedLandingComesToRest) {
   const Quat tilted(Eigen::AngleAxisd(0.01 * kDeg, Vec3(1, 2, 0).normalized()));
@@ -379,7 +379,7 @@ TEST(PolyhedronElastic, SingleFeatureImpactsConserveEnergy) {
 
 // Tilted and spinning impacts: a corner lands first, then an edge, then possibly a face, so the set of
 // contact points changes during the contact. A physical elastic, frictionless collision keeps its
-// energy; we accept 1 % either way for the default (weighted mean, patch_force.hpp). The sum's force
+// energy; we accept 1 % either way for the default (weighted mean, polyhedron_patch.hpp). The sum's force
 // jumps in size whenever a point appears, so it is reported, not held to that. Measured (50 steps per
 // contact): the cases below within 3.3e-3 with the mean (sum: "wall face-face spinning" +2.2 %).
 TEST(PolyhedronElastic, TiltedAndSpinningImpactsConserveEnergy) {
