@@ -75,36 +75,50 @@ bool BroadPhase::needs_rebuild(const World& world) const {
 }
 
 void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Parallelism& parallel) {
+  bin_bodies(world);
+  PairCandidates by_kind = candidate_pairs(world, parallel);
+  world.contacts.merge(std::move(by_kind));
+  file_pair_slots(world);
+  find_wall_triangles(world, walls, parallel);
+  reference_position_ = world.position;
+  reference_orientation_ = world.orientation;
+  reference_wall_offset_ = world.wall_offset;
+  valid_ = true;
+}
+
+// The cell grid over the domain, cells at least one body diameter plus the skin wide; bodies outside it
+// (falling out of the orifice) go to the border cells.
+void BroadPhase::bin_bodies(const World& world) {
   const std::size_t n = world.body_count();
   double max_radius = 0.0;
   for (double r : world.radius) max_radius = std::max(max_radius, r);
-  const double cell = std::max(2.0 * max_radius + skin_, 1e-6);
-
-  // Cell grid over the domain; bodies outside it (falling out of the orifice) go to the border cells.
+  cell_ = std::max(2.0 * max_radius + skin_, 1e-6);
   const Vec3 extent = domain_hi_ - domain_lo_;
-  int dims[3];
-  for (int k = 0; k < 3; ++k) dims[k] = std::clamp(static_cast<int>(extent[k] / cell) + 1, 1, 1024);
-  const std::size_t cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+  for (int k = 0; k < 3; ++k) dims_[k] = std::clamp(static_cast<int>(extent[k] / cell_) + 1, 1, 1024);
+  const std::size_t cells = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
   auto cell_coord = [&](const Vec3& p, int k) {
-    return std::clamp(static_cast<int>(std::floor((p[k] - domain_lo_[k]) / cell)), 0, dims[k] - 1);
+    return std::clamp(static_cast<int>(std::floor((p[k] - domain_lo_[k]) / cell_)), 0, dims_[k] - 1);
   };
   body_cell_.resize(n);
   cell_start_.assign(cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& p = world.position[i];
     const std::size_t c =
-        (static_cast<std::size_t>(cell_coord(p, 2)) * dims[1] + cell_coord(p, 1)) * dims[0] +
+        (static_cast<std::size_t>(cell_coord(p, 2)) * dims_[1] + cell_coord(p, 1)) * dims_[0] +
         cell_coord(p, 0);
     body_cell_[i] = static_cast<std::uint32_t>(c);
     ++cell_start_[c + 1];
   }
   for (std::size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_bodies_.resize(n);
-  {
-    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) cell_bodies_[fill[body_cell_[i]]++] = static_cast<std::uint32_t>(i);
-  }
+  std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) cell_bodies_[fill[body_cell_[i]]++] = static_cast<std::uint32_t>(i);
+}
 
+// Every pair within reach (bounding spheres plus the skin), sorted by (a, b), split by pair kind
+// (pair_kind.hpp) keeping that order within each list.
+PairCandidates BroadPhase::candidate_pairs(const World& world, const Parallelism& parallel) {
+  const int* dims = dims_;
   // Visits the partners j > i of body i within reach, in increasing j.
   auto for_each_partner = [&](std::size_t i, auto&& emit) {
     const std::uint32_t c = body_cell_[i];
@@ -133,97 +147,50 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
     std::sort(found.begin(), found.end());
     for (std::uint32_t j : found) emit(j);
   };
-
   struct Candidate {
     std::uint32_t a, b;
   };
   std::vector<Candidate> candidates;
-  collect_per_body(n, parallel, counts_, candidates, [&](std::size_t i, auto&& emit) {
+  collect_per_body(world.body_count(), parallel, counts_, candidates, [&](std::size_t i, auto&& emit) {
     for_each_partner(i, [&](std::uint32_t j) { emit(Candidate{static_cast<std::uint32_t>(i), j}); });
   });
-
-  // Split by pair kind, keeping the (a, b) order within each list: two spheres take the sphere kernel,
-  // two polyhedra the common-plane kernel, a polyhedron with a sphere or cluster the sphere-polyhedron
-  // kernel, and the rest (a cluster with a sphere or cluster) the multi-sphere kernel.
-  SpherePairs pairs;
-  MultiSpherePairs multi, sphere_polyhedron;
-  PolyhedronPairs polyhedra;
+  PairCandidates by_kind;
   for (const auto [a, b] : candidates) {
-    const bool pa = world.vertex_begin[a] != kNoElements, pb = world.vertex_begin[b] != kNoElements;
-    if (pa && pb) {
-      polyhedra.a.push_back(a), polyhedra.b.push_back(b);
-    } else if (pa || pb) {
-      sphere_polyhedron.a.push_back(a), sphere_polyhedron.b.push_back(b);
-    } else if (world.element_begin[a] == kNoElements && world.element_begin[b] == kNoElements) {
-      pairs.a.push_back(a), pairs.b.push_back(b);
-    } else {
-      multi.a.push_back(a), multi.b.push_back(b);
-    }
+    CandidatePairs& list = by_kind[index_of(pair_kind(world.kind[a], world.kind[b]))];
+    list.a.push_back(a), list.b.push_back(b);
   }
-  pairs.spring.assign(pairs.size(), Vec3::Zero());
-  multi.springs.assign(multi.size(), SubSprings{});
-  sphere_polyhedron.springs.assign(sphere_polyhedron.size(), SubSprings{});
-  polyhedra.history.assign(polyhedra.size(), PolyhedronHistory{});
+  return by_kind;
+}
 
-  // Carry the history of persisting pairs over: old and new lists are sorted by (a, b).
-  auto carry = [](const auto& old, auto& fresh, auto& old_history, auto& new_history) {
-    for (std::size_t p = 0, q = 0; p < old.size() && q < fresh.size();) {
-      const auto old_key = std::make_pair(old.a[p], old.b[p]);
-      const auto new_key = std::make_pair(fresh.a[q], fresh.b[q]);
-      if (old_key < new_key) {
-        ++p;
-      } else if (new_key < old_key) {
-        ++q;
-      } else {
-        new_history[q++] = old_history[p++];
-      }
-    }
-  };
-  carry(world.sphere_pairs, pairs, world.sphere_pairs.spring, pairs.spring);
-  carry(world.multi_pairs, multi, world.multi_pairs.springs, multi.springs);
-  carry(world.polyhedron_pairs, polyhedra, world.polyhedron_pairs.history, polyhedra.history);
-  carry(world.sphere_polyhedron_pairs, sphere_polyhedron, world.sphere_polyhedron_pairs.springs,
-        sphere_polyhedron.springs);
-  world.sphere_pairs = std::move(pairs);
-  world.multi_pairs = std::move(multi);
-  world.polyhedron_pairs = std::move(polyhedra);
-  world.sphere_polyhedron_pairs = std::move(sphere_polyhedron);
-
-  // Body -> contribution slots, in slot order: the lists are numbered one after the other (sphere,
-  // multi-sphere, polyhedron, sphere-polyhedron pairs), and pair q at list offset P owns slots
-  // 2 (P + q) for body a and 2 (P + q) + 1 for body b.
-  const auto for_each_list = [&](auto&& visit) {
-    std::size_t first = 0;
-    visit(world.sphere_pairs.a, world.sphere_pairs.b, first);
-    first += world.sphere_pairs.size();
-    visit(world.multi_pairs.a, world.multi_pairs.b, first);
-    first += world.multi_pairs.size();
-    visit(world.polyhedron_pairs.a, world.polyhedron_pairs.b, first);
-    first += world.polyhedron_pairs.size();
-    visit(world.sphere_polyhedron_pairs.a, world.sphere_polyhedron_pairs.b, first);
-  };
+// Body -> force slots of its pairs, in slot order (SlotLayout).
+void BroadPhase::file_pair_slots(const World& world) {
+  const std::size_t n = world.body_count();
+  const SlotLayout layout = world.contacts.slot_layout();
   lists_.pair_offset.assign(n + 1, 0);
-  for_each_list([&](const auto& a, const auto& b, std::size_t) {
-    for (std::size_t p = 0; p < a.size(); ++p) ++lists_.pair_offset[a[p] + 1], ++lists_.pair_offset[b[p] + 1];
+  world.contacts.for_each_pair_list([&](PairKind, const auto& list) {
+    for (std::size_t p = 0; p < list.size(); ++p)
+      ++lists_.pair_offset[list.a[p] + 1], ++lists_.pair_offset[list.b[p] + 1];
   });
   for (std::size_t i = 0; i < n; ++i) lists_.pair_offset[i + 1] += lists_.pair_offset[i];
   lists_.pair_refs.resize(lists_.pair_offset[n]);
-  {
-    std::vector<std::uint32_t> fill(lists_.pair_offset.begin(), lists_.pair_offset.end() - 1);
-    for_each_list([&](const auto& a, const auto& b, std::size_t first) {
-      for (std::size_t p = 0; p < a.size(); ++p) {
-        lists_.pair_refs[fill[a[p]]++] = static_cast<std::uint32_t>(2 * (first + p));
-        lists_.pair_refs[fill[b[p]]++] = static_cast<std::uint32_t>(2 * (first + p) + 1);
-      }
-    });
-  }
+  std::vector<std::uint32_t> fill(lists_.pair_offset.begin(), lists_.pair_offset.end() - 1);
+  world.contacts.for_each_pair_list([&](PairKind k, const auto& list) {
+    const std::size_t first = layout.pair_slot(k);
+    for (std::size_t p = 0; p < list.size(); ++p) {
+      lists_.pair_refs[fill[list.a[p]]++] = static_cast<std::uint32_t>(first + 2 * p);
+      lists_.pair_refs[fill[list.b[p]]++] = static_cast<std::uint32_t>(first + 2 * p + 1);
+    }
+  });
+}
 
-  // Wall triangles within reach of each body, at the walls' current pose.
+// Wall triangles within reach of each body, at the walls' current pose.
+void BroadPhase::find_wall_triangles(const World& world, const std::vector<Wall>& walls,
+                                     const Parallelism& parallel) {
   auto for_each_triangle = [&](std::size_t i, auto&& emit) {
     const Vec3& p = world.position[i];
     // Polyhedra meet wall prisms, which reach behind the triangle (polyhedron_wall.hpp).
     const double reach =
-        world.radius[i] + skin_ + (world.vertex_begin[i] != kNoElements ? wall_prism_depth_ : 0.0);
+        world.radius[i] + skin_ + (world.kind[i] == ShapeKind::kPolyhedron ? wall_prism_depth_ : 0.0);
     for (std::size_t w = 0; w < walls.size(); ++w) {
       const Wall& wall = walls[w];
       const Vec3 local = p - world.wall_offset[w];
@@ -240,12 +207,7 @@ void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Par
       }
     }
   };
-  collect_per_body(n, parallel, lists_.wall_offset, lists_.wall_refs, for_each_triangle);
-
-  reference_position_ = world.position;
-  reference_orientation_ = world.orientation;
-  reference_wall_offset_ = world.wall_offset;
-  valid_ = true;
+  collect_per_body(world.body_count(), parallel, lists_.wall_offset, lists_.wall_refs, for_each_triangle);
 }
 
 }  // namespace polydem

@@ -3,8 +3,9 @@
 // candidate. The lists stay valid until some body (or moving wall) has moved more than half the skin,
 // so most steps skip the grid entirely.
 //
-// Rebuild order is deterministic: pairs are emitted sorted by (a, b) whatever the thread count, and the
-// tangential springs of pairs that persist are carried over by a merge on that order.
+// Rebuild order is deterministic: pairs are emitted sorted by (a, b) whatever the thread count and sorted
+// into one list per pair kind (pair_kind.hpp); the contact store carries the history of pairs that
+// persist over by a merge on that order.
 #pragma once
 
 #include <cstdint>
@@ -22,7 +23,7 @@ struct WallTriangleRef {
 };
 
 struct NeighbourLists {
-  // Per body, the contribution slots of the pairs it takes part in (see rebuild for the numbering).
+  // Per body, the force slots of the pairs it takes part in (SlotLayout), in slot order.
   std::vector<std::uint32_t> pair_offset;
   std::vector<std::uint32_t> pair_refs;
   // Per body, the wall triangles within reach.
@@ -41,6 +42,12 @@ class BroadPhase {
   void invalidate() { valid_ = false; }
 
  private:
+  // The phases of rebuild.
+  void bin_bodies(const World& world);
+  PairCandidates candidate_pairs(const World& world, const Parallelism& parallel);
+  void file_pair_slots(const World& world);
+  void find_wall_triangles(const World& world, const std::vector<Wall>& walls, const Parallelism& parallel);
+
   double skin_;
   double wall_prism_depth_;
   Vec3 domain_lo_, domain_hi_;
@@ -49,6 +56,8 @@ class BroadPhase {
   std::vector<Quat> reference_orientation_;
   std::vector<Vec3> reference_wall_offset_;
   NeighbourLists lists_;
+  double cell_ = 0.0;  // m, grid cell size of the last rebuild
+  int dims_[3] = {1, 1, 1};
   // Scratch kept between rebuilds to avoid reallocating.
   std::vector<std::uint32_t> cell_start_, cell_bodies_, body_cell_, counts_;
 };
