@@ -11,3 +11,4 @@ target_link_libraries(bench-plane-query PRIVATE polydem Boost::program_options V
                       VTK::IOXML)
 target_include_directories(bench-plane-query PRIVATE ${PROJECT_SOURCE_DIR}/tests/solver)
 target_compile_definitions(bench-plane-query PRIVATE POLYDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_subdirectory(stress)
