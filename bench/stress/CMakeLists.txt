@@ -6,3 +6,4 @@ function(polydem_stress_bench name source)
 endfunction()
 
 polydem_stress_bench(bench-stress-stable-step stable_step.cpp)
+polydem_stress_bench(bench-stress-impact impact.cpp)
