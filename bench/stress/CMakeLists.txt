@@ -7,3 +7,4 @@ endfunction()
 
 polydem_stress_bench(bench-stress-stable-step stable_step.cpp)
 polydem_stress_bench(bench-stress-impact impact.cpp)
+polydem_stress_bench(bench-stress-column column.cpp)
