@@ -39,17 +39,19 @@ struct ImpactResult {
   bool unfinished = false;  // still in contact (or not yet clear) after the time allowed
   double energy_ratio = 0;  // kinetic energy after / before
   double deepest = 0;       // m: wall impacts, deepest the surface went below the wall plane (>= 0)
+  Vec3 final_position = Vec3::Zero();  // m, wall impacts, relative to the (moved) origin
+  std::int64_t steps = 0;
 };
 
 // Steps until `done` holds (the bodies have separated), at most `max_time` seconds.
 template <class Done>
-inline bool run_until(Solver& solver, double max_time, ImpactResult& r, Done done,
-                      double* deepest = nullptr) {
+inline bool run_until(Solver& solver, double max_time, ImpactResult& r, Done done, double* deepest = nullptr,
+                      double floor_z = 0.0) {
   const auto steps = static_cast<std::int64_t>(max_time / solver.scene().time_step);
   try {
     for (std::int64_t k = 0; k < steps; ++k) {
       solver.step();
-      if (deepest) *deepest = std::max(*deepest, -lowest_point(solver.world(), solver.scene(), 0));
+      if (deepest) *deepest = std::max(*deepest, floor_z - lowest_point(solver.world(), solver.scene(), 0));
       if (done(solver.world())) return true;
     }
   } catch (const SimulationError& e) {
@@ -59,9 +61,11 @@ inline bool run_until(Solver& solver, double max_time, ImpactResult& r, Done don
   return false;
 }
 
-// A body at `speed` (m/s) onto the floor z = 0, randomly oriented, 1 mm above it, no gravity. Over when
-// the body is moving away from the floor with all of its surface 1 mm above it.
-inline ImpactResult wall_impact(const LoadedShape& l, double speed, std::uint64_t seed) {
+// A body at `speed` (m/s) onto the floor z = 0, randomly oriented, about 1 mm above it, no gravity. Over when
+// the body is moving away from the floor with all of its surface 1 mm above it. `shift` moves the whole
+// scene (far-from-origin coordinates).
+inline ImpactResult wall_impact(const LoadedShape& l, double speed, std::uint64_t seed,
+                                const Vec3& shift = Vec3::Zero()) {
   Scene s = empty_scene(l, "stress wall impact");
   s.gravity = Vec3::Zero();
   s.walls.push_back(test::plane_wall(Vec3::Zero(), Vec3::UnitZ(), 0.5, "floor"));
@@ -71,17 +75,23 @@ inline ImpactResult wall_impact(const LoadedShape& l, double speed, std::uint64_
   {
     // Place the lowest point 1 mm above the floor: pose the body once, clear of the floor.
     Solver probe(s, 1);
-    s.bodies[0].position.z() = 1e-3 + 1.0 - lowest_point(probe.world(), s, 0);
+    // Half a step's travel more than 1 mm, so that first touch never falls on a step (where the
+    // overlap is zero up to rounding and the dashpot force c_n v jumps in or not by chance).
+    s.bodies[0].position.z() = 1e-3 + 0.5 * speed * s.time_step + 1.0 - lowest_point(probe.world(), s, 0);
   }
   s.bodies[0].velocity = Vec3(0.0, 0.0, -speed);
+  s = shifted(s, shift);
   Solver solver(s, 1);
   const double e0 = solver.kinetic_energy();
   ImpactResult r;
   const bool over = run_until(
-      solver, 0.2, r, [&](const World& w) { return w.velocity[0].z() > 0.0 && lowest_point(w, s, 0) > 1e-3; },
-      &r.deepest);
+      solver, 0.2, r,
+      [&](const World& w) { return w.velocity[0].z() > 0.0 && lowest_point(w, s, 0) - shift.z() > 1e-3; },
+      &r.deepest, shift.z());
   r.finite = state_finite(solver.world());
-  r.tunnelled = !r.refused && solver.world().position[0].z() < 0.0;
+  r.tunnelled = !r.refused && solver.world().position[0].z() - shift.z() < 0.0;
+  r.final_position = solver.world().position[0] - shift;
+  r.steps = solver.world().step;
   r.unfinished = !r.refused && !over;
   r.energy_ratio = solver.kinetic_energy() / e0;
   return r;
