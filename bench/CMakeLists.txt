@@ -19,3 +19,5 @@ target_compile_definitions(bench-state-hashes PRIVATE POLYDEM_SOURCE_DIR="${PROJ
 # The same-law comparison with LIGGGHTS' model hertz (bench/liggghts_hertz/compare.py).
 add_executable(bench-hertz-impact liggghts_hertz/hertz_impact.cpp)
 target_link_libraries(bench-hertz-impact PRIVATE polydem Boost::program_options)
+
+add_subdirectory(stress)
