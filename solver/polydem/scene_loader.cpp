@@ -174,6 +174,23 @@ const std::vector<KeySpec>& key_specs() {
        KeyType::kReal,
        0,
        10},
+      {{"particles.contact_law", "linear", "",
+        "normal and tangential law particle-particle: linear (spring-dashpot with Cundall-Strack friction, "
+        "the paper's) or "
+        "hertz (Hertz-Mindlin with Tsuji damping, as LIGGGHTS' model hertz; stiffness keys then unused)"},
+       KeyType::kText},
+      {{"particles.youngs_modulus", "1e7", "Pa",
+        "Young's modulus E for the hertz law particle-particle, > 0"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"particles.poisson_ratio", "0.3", "-",
+        "Poisson's ratio nu for the hertz law particle-particle, in (-1, 0.5]"},
+       KeyType::kReal,
+       -1,
+       0.5,
+       true},
       {{"walls.stiffness", "1e5", "N/m", "linear normal stiffness k_n particle-wall, > 0"},
        KeyType::kReal,
        0,
@@ -189,6 +206,22 @@ const std::vector<KeySpec>& key_specs() {
        0,
        kInf},
       {{"walls.friction", "0.3", "-", "Coulomb friction particle-wall, 0 to 10"}, KeyType::kReal, 0, 10},
+      {{"walls.contact_law", "linear", "",
+        "normal and tangential law particle-wall: linear (spring-dashpot with Cundall-Strack friction, the "
+        "paper's) or "
+        "hertz (Hertz-Mindlin with Tsuji damping, as LIGGGHTS' model hertz; stiffness keys then unused)"},
+       KeyType::kText},
+      {{"walls.youngs_modulus", "1e7", "Pa", "Young's modulus E for the hertz law particle-wall, > 0"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"walls.poisson_ratio", "0.3", "-",
+        "Poisson's ratio nu for the hertz law particle-wall, in (-1, 0.5]"},
+       KeyType::kReal,
+       -1,
+       0.5,
+       true},
       {{"walls.meshes", "", "",
         "extra static wall meshes (STL or OBJ), space-separated, relative to the scene file"},
        KeyType::kText},
@@ -677,6 +710,16 @@ Scene build_scene(const Values& v, const std::string& label) {
     m.tangential_stiffness = v.real(section + ".tangential_stiffness_ratio") * m.normal_stiffness;
     m.restitution = v.real(section + ".restitution");
     m.friction = v.real(section + ".friction");
+    const std::string law = v.raw(section + ".contact_law");
+    if (law == "linear") {
+      m.law = ContactLaw::kLinear;
+    } else if (law == "hertz") {
+      m.law = ContactLaw::kHertzMindlin;
+    } else {
+      v.fail(section + ".contact_law", "expected linear or hertz, got '" + law + "'");
+    }
+    m.youngs_modulus = v.real(section + ".youngs_modulus");
+    m.poisson_ratio = v.real(section + ".poisson_ratio");
     return m;
   };
   scene.particle_particle = model("particles");
