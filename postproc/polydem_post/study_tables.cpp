@@ -185,6 +185,17 @@ StudyTables analyse_study(const StudyResults& results, const TableOptions& optio
                                     ": no sphere run to compare with (runs of design " + std::to_string(d) +
                                     ": " + found + ")");
   }
+  // A deviation is relative to the sphere's rate: a sphere run that discharged nothing in its window gives
+  // no reference (the deviation would be infinite or undefined), which is a window the data cannot answer.
+  for (const RunResult& r : tables.runs) {
+    if (r.run->info.design < 3 || r.run->info.shape != "sphere" || !r.fit || r.rate() > 0.0) continue;
+    tables.input_problems.push_back(
+        r.run->name + " (design " + std::to_string(r.run->info.design) +
+        ", sphere): no discharge in its rate window " + shortest_text(r.window->start) + "-" +
+        shortest_text(r.window->start + r.window->length) + " s (rate " + g(r.rate(), 3) +
+        " kg/s), so the deviations of design " + std::to_string(r.run->info.design) +
+        " have no reference; move the window (--window-offset, --window-length, --short-window-length)");
+  }
   // Runs from different binaries are not one study.
   std::map<std::string, std::vector<std::string>> by_binary;
   for (const StudyRun& run : results.runs) by_binary[run.info.binary_hash].push_back(run.name);

@@ -177,6 +177,22 @@ TEST_F(StudyTablesTest, EveryProblemNamesTheRun) {
   EXPECT_TRUE(t.disagreements.empty());
 }
 
+// Four spheres leave by t = 0.4 s: a window from 0.7 s sees a constant (empty) hopper, no reference rate.
+TEST_F(StudyTablesTest, ASphereRunWithoutDischargeInItsWindowIsNoReference) {
+  add({.name = "d3-sphere", .design = 3, .bodies = 4});
+  add({.name = "d3-ps1", .design = 3, .shape = "ps1"});
+  TableOptions o = options();
+  o.window_offset = 0.5;
+  const StudyTables t = analyse(o);
+  ASSERT_EQ(t.input_problems.size(), 1u);
+  EXPECT_EQ(
+      t.input_problems[0].rfind("d3-sphere (design 3, sphere): no discharge in its rate window 0.7-1.7 s", 0),
+      0u)
+      << t.input_problems[0];
+  EXPECT_NE(t.input_problems[0].find("--window-offset"), std::string::npos);
+  EXPECT_TRUE(analyse().ok()) << "the default window holds the four discharges";
+}
+
 TEST_F(StudyTablesTest, FramesThatDisagreeWithMassCsvAreADisagreementNamingTheRun) {
   add({.name = "d1-sphere"});
   const std::filesystem::path csv = scratch_.path() / "d1-sphere" / contract::kMassCsvName;
