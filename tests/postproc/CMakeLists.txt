@@ -11,3 +11,15 @@ target_link_libraries(polydem_post_tests PRIVATE polydem_post GTest::gtest_main 
 add_dependencies(polydem_post_tests polydem-post)
 target_compile_definitions(polydem_post_tests PRIVATE POLYDEM_POST_EXECUTABLE="$<TARGET_FILE:polydem-post>")
 gtest_discover_tests(polydem_post_tests)
+
+# The study workflow end to end (study/Snakefile): three small runs of the quick configuration through
+# the tables and plots, about a minute. Needs snakemake (scripts/setup-debian.sh installs it).
+find_program(POLYDEM_SNAKEMAKE snakemake)
+if(POLYDEM_SNAKEMAKE)
+  add_test(NAME StudyWorkflow.QuickSubsetThroughTheTables
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/study_quick_test.sh ${PROJECT_SOURCE_DIR}
+                   $<TARGET_FILE:polydem-solve> $<TARGET_FILE:polydem-post> ${CMAKE_CURRENT_BINARY_DIR}/study_quick)
+  set_tests_properties(StudyWorkflow.QuickSubsetThroughTheTables PROPERTIES LABELS study TIMEOUT 900)
+else()
+  message(STATUS "snakemake not found: the study workflow test is not registered")
+endif()

@@ -1,0 +1,109 @@
+#!/usr/bin/env python3
+"""How long the study matrix takes, estimated before it starts from measured per-shape speeds.
+
+A run of N bodies costs N body-steps per step until the gate starts to open, then on average
+alive_fraction * N per step to its end time (bodies leave through the orifice; the fraction is measured
+from a finished run, see study/config.yaml). Its wall time is that cost divided by the shape's speed in
+body-steps per second (study/speeds.json, written by study/measure_speeds.py: a settled design-1 bed,
+one thread). Runs that stop early (flow stopped, hopper empty) take less, so this is an upper bound for
+them. Prints one line per shape and the matrix's total for the given cores and threads per run.
+
+usage: study/estimate.py [--configfile study/config.yaml] [--configfile study/quick.yaml ...]
+"""
+import argparse
+import json
+import os
+import sys
+
+import yaml
+
+# Bodies in 15 kg of each shape with the default sizes (hoppers/README.md, "Particle shapes").
+BODIES_15KG = {"sphere": 1930, "cls1": 2320, "cls2": 3274, "cls3": 7053, "ps1": 2228, "ps2": 3032, "ps3": 5251}
+
+
+def run_matrix(config):
+    runs = [(d, s, False) for d in config["designs"] for s in config["shapes"]]
+    runs += [(d, s, True) for d in config["approach1"]["designs"] for s in config["approach1"]["shapes"]]
+    only = config.get("only") or []
+    names = [("d%d-%s%s" % (d, s, "-cp1" if one else ""), d, s) for d, s, one in runs]
+    return [r for r in names if not only or r[0] in only]
+
+
+def run_seconds(config, speeds, shape):
+    """Estimated wall seconds of one run of this shape at one thread (None when no speed is known)."""
+    speed = speeds.get(shape)
+    if speed is None:
+        return None
+    bodies = BODIES_15KG[shape] * config["fill_kg"] / 15.0
+    dt = speed["time_step_s"]
+    before = config["gate_open_start"] / dt
+    after = max(0.0, config["end_time"] - config["gate_open_start"]) / dt
+    body_steps = bodies * (before + config["alive_fraction"] * after)
+    return body_steps / speed["body_steps_per_second"]
+
+
+def estimate(config, root, out=sys.stderr, done=()):
+    path = os.path.join(root, config["speeds"])
+    if not os.path.exists(path):
+        print("study: no speed figures (%s); run study/measure_speeds.py for an estimate" % path, file=out)
+        return None
+    with open(path) as f:
+        speeds = json.load(f)["shapes"]
+    per_shape = {}
+    unknown = []
+    for name, design, shape in run_matrix(config):
+        if name in done:
+            continue
+        seconds = run_seconds(config, speeds, shape)
+        if seconds is None:
+            unknown.append(name)
+            continue
+        count, total = per_shape.get(shape, (0, 0.0))
+        per_shape[shape] = (count + 1, total + seconds)
+    threads = config["threads_per_run"]
+    cores = config.get("cores", 2)
+    # Two-thread runs: the speed-up measured by study/bench_threads.sh (config: two_thread_speedup).
+    speedup = config.get("two_thread_speedup", 1.0) if threads >= 2 else 1.0
+    parallel = max(1, cores // threads)
+    total = sum(t for _, t in per_shape.values())
+    wall = total / speedup / parallel
+    print("study: estimated time of the %d runs to do (fill %g kg, end time %g s, %d thread(s) per run, "
+          "%d at once), from %s:" % (sum(c for c, _ in per_shape.values()), config["fill_kg"], config["end_time"],
+                                     threads, parallel, config["speeds"]), file=out)
+    for shape, (count, seconds) in sorted(per_shape.items(), key=lambda kv: -kv[1][1]):
+        measured = speeds[shape]
+        print("  %-7s %2d runs x %9s  (%.3g body-steps/s measured at load %.1f)"
+              % (shape, count, duration(seconds / count), measured["body_steps_per_second"],
+                 measured["load_average_1min"]), file=out)
+    if unknown:
+        print("  no speed figure for: " + ", ".join(unknown), file=out)
+    print("  total %s of one core; wall time about %s (an upper bound where runs stop early)"
+          % (duration(total), duration(wall)), file=out)
+    return wall
+
+
+def duration(seconds):
+    seconds = int(round(seconds))
+    if seconds >= 86400:
+        return "%dd%02dh" % (seconds // 86400, seconds % 86400 // 3600)
+    if seconds >= 3600:
+        return "%dh%02dm" % (seconds // 3600, seconds % 3600 // 60)
+    if seconds >= 60:
+        return "%dm%02ds" % (seconds // 60, seconds % 60)
+    return "%ds" % seconds
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--configfile", action="append", default=[])
+    args = parser.parse_args()
+    config = {}
+    for file in [os.path.join(here, "config.yaml")] + args.configfile:
+        with open(file) as f:
+            config.update(yaml.safe_load(f) or {})
+    estimate(config, os.path.dirname(here), out=sys.stdout)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# The study workflow end to end on a subset of the quick configuration (study/quick.yaml): three small
+# runs (design 1 spheres and CLS2, design 3 spheres) through polydem-solve, polydem-post tables, plot
+# and the zones table.
+# Then: a second invocation has nothing to do (finished runs are skipped), a changed scene override
+# makes the runs due again (a run from another scene is redone, not mixed in), and a run killed midway
+# (snakemake and the solver at once, as a power cut would) is due again, not taken for finished.
+#
+# usage: study_quick_test.sh SOURCE_DIR SOLVER POST WORK_DIR
+set -euo pipefail
+source_dir=$1 solver=$2 post=$3 work=$4
+rm -rf "$work"
+mkdir -p "$work"
+cd "$work"  # snakemake's own log goes where it starts
+plain=(-s "$source_dir/study/Snakefile" --configfile "$source_dir/study/quick.yaml" --cores 2)
+common=("${plain[@]}" --rerun-incomplete)
+config=(--config "results=$work/results" "solver=$solver" "post=$post" "only=[d1-sphere,d1-cls2,d3-sphere]")
+
+snakemake "${common[@]}" "${config[@]}" > "$work/first.log" 2>&1 || { cat "$work/first.log"; exit 1; }
+tables=$work/results/tables/tables.md
+grep -q "estimated time of the 3 runs" "$work/first.log" || { echo "no estimate printed"; cat "$work/first.log"; exit 1; }
+grep -q "| CLS2 |" "$tables" || { echo "no CLS2 row in $tables"; cat "$tables"; exit 1; }
+grep -q "| sphere | .* kg/s (r²" "$tables" || { echo "no design-3 sphere rate in $tables"; cat "$tables"; exit 1; }
+grep -q "^| sphere | " "$work/results/tables/zones.md" || { echo "no zones table"; exit 1; }
+for png in mass_design1.png mass_design3.png; do
+  [ -s "$work/results/plots/$png" ] || { echo "no $png"; exit 1; }
+done
+python3 - "$work/results" <<'PY'
+import json, sys
+for run in ("d1-sphere", "d1-cls2", "d3-sphere"):
+    j = json.load(open("%s/%s/run.json" % (sys.argv[1], run)))
+    assert j["status"] == "finished", (run, j["status"])
+    assert j["stop"]["reason"] in ("end_time", "flow_stopped", "hopper_empty"), (run, j["stop"])
+    assert j["scene"]["fill.mass"] == 0.2, (run, j["scene"]["fill.mass"])
+PY
+
+snakemake "${common[@]}" "${config[@]}" --dry-run > "$work/again.log" 2>&1
+grep -q "Nothing to be done" "$work/again.log" || { echo "finished runs were not skipped"; cat "$work/again.log"; exit 1; }
+
+snakemake "${common[@]}" "${config[@]}" "set=[stop.margin=0.25, stop.idle_time=0.3]" --dry-run > "$work/changed.log" 2>&1
+grep -Eq "^run +3 " "$work/changed.log" || { echo "a changed scene did not make the runs due"; cat "$work/changed.log"; exit 1; }
+killed=(--config "results=$work/killed" "solver=$solver" "post=$post" "only=[d1-cls3]")
+setsid snakemake "${common[@]}" "${killed[@]}" > "$work/killed.log" 2>&1 &
+group=$!
+for _ in $(seq 600); do [ -s "$work/killed/d1-cls3/run.json" ] && break; sleep 0.05; done
+kill -KILL -- "-$group"
+wait "$group" 2>/dev/null || true
+[ ! -e "$work/killed/tables/tables.md" ] || { echo "the killed study finished before it was killed"; exit 1; }
+# Snakemake's records know the run was cut short: without --rerun-incomplete it refuses to go on ...
+if snakemake "${plain[@]}" "${killed[@]}" --dry-run > "$work/killed_seen.log" 2>&1 ||
+  ! grep -q "IncompleteFilesException" "$work/killed_seen.log"; then
+  echo "the killed run was not seen as incomplete"; cat "$work/killed.log" "$work/killed_seen.log"; exit 1
+fi
+# ... and with it (the profiles set it) the run is due again.
+snakemake "${common[@]}" "${killed[@]}" --dry-run > "$work/killed_again.log" 2>&1
+grep -Eq "^run +1 " "$work/killed_again.log" ||
+  { echo "the killed run is not due again"; cat "$work/killed.log" "$work/killed_again.log"; exit 1; }
+rm -rf "$work"
+echo "study quick subset: 3 runs, tables and plots; finished runs skipped; changed scene redone; killed run redone"
