@@ -36,6 +36,7 @@
 #include "polydem_post/number_text.hpp"
 #include "polydem_post/study_results.hpp"
 #include "polydem_post/study_tables.hpp"
+#include "zones_command.hpp"
 
 namespace po = boost::program_options;
 
@@ -367,6 +368,11 @@ ExitCode run_plot(const std::vector<std::string>& args) {
   return code;
 }
 
+// The zones command keeps its own parser and messages (zones_command.hpp) and returns the shared codes.
+ExitCode run_zones(const std::vector<std::string>& args) {
+  return ExitCode{run_zones_command(args)};
+}
+
 constexpr std::array kCommands = {
     Command{"discharge",
             "mass in the hopper over time, discharge rate, residual mass; checked against mass.csv",
@@ -374,6 +380,8 @@ constexpr std::array kCommands = {
     Command{"tables", "Tables 4, 5 and 6 of Hoehner et al. (2012) from a study results tree", run_tables},
     Command{"plot", "mass in the hopper against time, one PNG chart per design, from a results tree",
             run_plot},
+    Command{"zones", "mass flow or core flow of a run (or --table over a results tree), from the frames",
+            run_zones},
 };
 
 void print_general_help(std::ostream& out) {

@@ -1,10 +1,10 @@
 // Flow zones of a hopper run: mass flow or core (funnel) flow, measured from the frames.
 //
-// Jenike's definitions (ZONES.md): in mass flow all the material in the hopper moves whenever any is
-// withdrawn, so the material next to the walls moves too; in funnel (core) flow the material flows in a
-// channel above the orifice and the material beside the walls stays where it is. The measurement follows
-// that wording with a mass-flow index taken from the DEM hopper literature: per horizontal band, the mean
-// downward velocity of the bodies next to the side walls over that of the bodies on the centre line
+// Jenike's definitions (postproc/DESIGN.md, Zones): in mass flow all the material in the hopper moves
+// whenever any is withdrawn, so the material next to the walls moves too; in funnel (core) flow the material
+// flows in a channel above the orifice and the material beside the walls stays where it is. The measurement
+// follows that wording with a mass-flow index taken from the DEM hopper literature: per horizontal band, the
+// mean downward velocity of the bodies next to the side walls over that of the bodies on the centre line
 // (Ketterhagen et al., Powder Technol. 195 (2009) 1-10, after Johanson; mass flow when the index is at
 // least 0.3). Beside it: the fraction of the bed that is stagnant (mean speed below a stated fraction of
 // the orifice velocity) and the height up to which the flow is confined to a core.
@@ -14,7 +14,7 @@
 // over the whole depth y (optionally also a 3-D grid). A cell's velocity is the mass-weighted mean of the
 // velocities of the body centres that fall in it, over every frame of the window; its occupancy is the
 // mean number of bodies in it per frame. Grid, thresholds and the decision are described in
-// postproc/ZONES.md.
+// postproc/DESIGN.md, section Zones.
 #pragma once
 
 #include <array>

@@ -1,13 +1,5 @@
 # The zones command and the ParaView pipelines (postproc/paraview/*.py), tested on small runs made here
-# by polydem-solve.
-#
-# polydem-post-zones is `polydem-post zones` built on its own from postproc/cli/zones_command.cpp (the
-# postproc suite links the library only, and the command is not yet a row of polydem-post's table); the
-# render tests use it to make the zone frames that zones.py draws.
-add_executable(polydem-post-zones zones_main.cpp ${PROJECT_SOURCE_DIR}/postproc/cli/zones_command.cpp)
-target_include_directories(polydem-post-zones PRIVATE ${PROJECT_SOURCE_DIR}/postproc/cli)
-target_link_libraries(polydem-post-zones PRIVATE polydem_post Boost::program_options)
-
+# by polydem-solve; the render fixture makes its zone frames with `polydem-post zones`.
 add_executable(zones_command_test zones_command_test.cpp ${PROJECT_SOURCE_DIR}/postproc/cli/zones_command.cpp)
 target_include_directories(zones_command_test PRIVATE ${PROJECT_SOURCE_DIR}/postproc/cli)
 target_link_libraries(zones_command_test PRIVATE polydem_post Boost::program_options GTest::gtest_main)
@@ -25,7 +17,7 @@ if(POLYDEM_PVBATCH AND POLYDEM_XVFB AND Python3_Interpreter_FOUND)
             --scripts ${PROJECT_SOURCE_DIR}/postproc/paraview --work ${work})
   add_test(NAME paraview_fixture_runs
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/make_fixture_runs.py
-                   --solve $<TARGET_FILE:polydem-solve> --zones $<TARGET_FILE:polydem-post-zones>
+                   --solve $<TARGET_FILE:polydem-solve> --post $<TARGET_FILE:polydem-post>
                    --scene ${PROJECT_SOURCE_DIR}/hoppers/design1.cfg --work ${work})
   set_tests_properties(paraview_fixture_runs PROPERTIES FIXTURES_SETUP paraview_runs LABELS paraview)
   add_test(NAME paraview_render COMMAND ${check})

@@ -4,7 +4,7 @@ all three take a few seconds; then `polydem-post zones` on the sphere run (thres
 size). The directory names follow the study convention (d<design>-<shape>), so WORK/runs is also a
 results tree for grid.py.
 
-    python3 make_fixture_runs.py --solve polydem-solve --zones polydem-post-zones --scene design1.cfg --work DIR
+    python3 make_fixture_runs.py --solve polydem-solve --post polydem-post --scene design1.cfg --work DIR
 """
 
 import argparse
@@ -22,7 +22,7 @@ COMMON = ["--threads", "1", "-q", "--set", "hopper.gate_open_start=0.02", "--set
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--solve", required=True)
-    parser.add_argument("--zones", required=True)
+    parser.add_argument("--post", required=True)
     parser.add_argument("--scene", required=True)
     parser.add_argument("--work", required=True)
     args = parser.parse_args()
@@ -35,7 +35,8 @@ def main():
         subprocess.run([args.solve, args.scene, "--out", out, "--set", "particles.shape=" + shape,
                         "--set", "fill.mass=%g" % mass] + COMMON, check=True)
         print("%s: %.1f s" % (out, time.time() - start))
-    subprocess.run([args.zones, os.path.join(runs, "d1-sphere"), "--window-start", "0.05", "--window-length", "0.25",
+    subprocess.run([args.post, "zones", os.path.join(runs, "d1-sphere"), "--window-start", "0.05",
+                    "--window-length", "0.25",
                     "--min-bodies", "10", "--min-occupancy", "0.1"], check=True)
     return 0
 

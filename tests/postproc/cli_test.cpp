@@ -127,6 +127,8 @@ TEST_F(Cli, RequestsTheDataCannotAnswerAreExitTwo) {
   EXPECT_EQ(run_cli(scratch_, "discharge").exit_code, 2);
   EXPECT_EQ(run_cli(scratch_, "tables").exit_code, 2);
   EXPECT_EQ(run_cli(scratch_, "plot").exit_code, 2);
+  EXPECT_EQ(run_cli(scratch_, "zones").exit_code, 2);
+  EXPECT_EQ(run_cli(scratch_, "zones " + quoted((scratch_.path() / "no-such-run").string())).exit_code, 2);
   EXPECT_EQ(run_cli(scratch_, "no-such-command").exit_code, 2);
   EXPECT_EQ(run_cli(scratch_, "").exit_code, 2);
   const CliResult result = discharge("--window-length 0.07");
@@ -136,8 +138,11 @@ TEST_F(Cli, RequestsTheDataCannotAnswerAreExitTwo) {
 TEST_F(Cli, HelpExplainsTheCommands) {
   const CliResult general = run_cli(scratch_, "--help");
   EXPECT_EQ(general.exit_code, 0);
-  for (const char* command : {"discharge", "tables", "plot", "70 internal error"})
+  for (const char* command : {"discharge", "tables", "plot", "zones", "70 internal error"})
     EXPECT_NE(general.out.find(command), std::string::npos) << command;
+  const CliResult zones_help = run_cli(scratch_, "zones --help");
+  EXPECT_EQ(zones_help.exit_code, 0);
+  EXPECT_NE(zones_help.out.find("Usage: polydem-post zones RUN_DIR"), std::string::npos) << zones_help.out;
   const CliResult discharge_help = run_cli(scratch_, "discharge --help");
   EXPECT_EQ(discharge_help.exit_code, 0);
   for (const char* option :
