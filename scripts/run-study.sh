@@ -6,7 +6,7 @@
 # usage: scripts/run-study.sh [--quick] [SNAKEMAKE ARGUMENTS...]
 #   --quick            the quick matrix (study/quick.yaml: 0.2 kg, 1.2 s; a smoke check, not the study)
 #   anything else      goes to snakemake, e.g. --dry-run, --cores 1, --profile study/profiles/slurm,
-#                      --config only=[d1-sphere,d1-ps3]
+#                      --config only=[d1-sphere,d1-ps3], or a target such as zones_runs
 # Without --profile, the local profile (study/profiles/local: 2 cores, rerun incomplete runs) is used.
 # Finished runs are skipped; run it again after an interruption to finish the rest. See study/README.md.
 set -euo pipefail
@@ -23,4 +23,5 @@ for arg in "$@"; do
 done
 bash scripts/setup-debian.sh
 bash scripts/build.sh
-exec snakemake -s study/Snakefile "${profile[@]}" "${quick[@]}" "${args[@]}"
+# Targets and snakemake's own options first: --configfile takes every word after it as a file.
+exec snakemake "${args[@]}" -s study/Snakefile "${profile[@]}" "${quick[@]}"
