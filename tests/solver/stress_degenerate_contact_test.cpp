@@ -148,18 +148,18 @@ void run_case(Degeneracy kind, std::mt19937_64& rng, Failure& lost, Failure& pla
       return;
     }
     const Vec3 fb = w.force[1];
-    if (w.polyhedron_pairs.size() != 1 || !w.polyhedron_pairs.history[0].plane.valid || !(fb.z() > 0.0) ||
-        !(w.force[0].z() < 0.0)) {
+    if (w.contacts.polyhedron.size() != 1 || !w.contacts.polyhedron.history[0].plane.valid ||
+        !(fb.z() > 0.0) || !(w.force[0].z() < 0.0)) {
       std::ostringstream why;
-      why << label << " at step " << k << ": pairs " << w.polyhedron_pairs.size() << ", plane "
-          << (w.polyhedron_pairs.size() ? int(w.polyhedron_pairs.history[0].plane.valid) : -1)
+      why << label << " at step " << k << ": pairs " << w.contacts.polyhedron.size() << ", plane "
+          << (w.contacts.polyhedron.size() ? int(w.contacts.polyhedron.history[0].plane.valid) : -1)
           << ", force on B " << fb.transpose() << ", on A " << w.force[0].transpose() << ", best gap "
           << best_gap(w, *s.templates[0].polyhedron) << " m";
       lost.add(why.str());
       return;
     }
     const double exact = best_gap(w, *s.templates[0].polyhedron);
-    const double stored = w.polyhedron_pairs.history[0].plane.warm.gap;
+    const double stored = w.contacts.polyhedron.history[0].plane.warm.gap;
     const double shortfall = (exact - stored) / -exact;
     worst_shortfall = std::max(worst_shortfall, std::abs(shortfall));
     if (std::abs(shortfall) > 1e-3)
