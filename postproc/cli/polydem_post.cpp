@@ -104,6 +104,9 @@ ExitCode run_discharge(const std::vector<std::string>& args) {
       "write time_s,mass_in_hopper_kg,bodies_in_hopper per frame to OUT.csv instead of printing the table");
   option("tolerance", po::value<double>()->default_value(1e-9, "1e-9")->value_name("KG"),
          "largest accepted |frame mass - mass.csv mass|, kg");
+  option("allow-unfinished",
+         "read a run that did not finish (interrupted, failed or killed) up to its last frame, with a "
+         "warning; without it such a run is refused (exit 2)");
   po::options_description hidden;
   hidden.add_options()("run-dir", po::value<std::string>());
   po::options_description all;
@@ -135,7 +138,13 @@ ExitCode run_discharge(const std::vector<std::string>& args) {
   if (!std::filesystem::is_directory(run_dir)) throw InputError(run_dir, "is not a directory");
   // mass.csv first: it is cheap to read, and a bad line should not wait for a pass over every frame.
   const MassCsv csv = read_mass_csv(run_dir / contract::kMassCsvName);
-  const HopperSeries series = read_hopper_series(run_dir);
+  const UnfinishedRun unfinished =
+      vm.count("allow-unfinished") != 0 ? UnfinishedRun::kAllow : UnfinishedRun::kRefuse;
+  const HopperSeries series = read_hopper_series(run_dir, unfinished);
+  if (!series.unfinished.empty()) {
+    std::cerr << "polydem-post discharge: warning: " << series.unfinished
+              << "; the figures below cover only the frames it wrote\n";
+  }
   const DischargeReport report = analyse_discharge(series, csv, options);
 
   if (vm.count("csv") != 0) {

@@ -41,10 +41,11 @@ HopperContent hopper_content(const ParticleFrame& frame) {
   return content;
 }
 
-HopperSeries read_hopper_series(const std::filesystem::path& run_dir) {
-  const RunCollection collection = read_run_collection(run_dir);
+HopperSeries read_hopper_series(const std::filesystem::path& run_dir, UnfinishedRun unfinished) {
+  const RunCollection collection = read_run_collection(run_dir, unfinished);
   HopperSeries series;
   series.run_dir = run_dir;
+  series.unfinished = collection.unfinished;
   for (const FrameEntry& entry : collection.particle_frames) {
     if (!std::filesystem::is_regular_file(entry.file)) {
       throw InputError(entry.file, "missing, but listed in " + collection.pvd.string());

@@ -4,9 +4,11 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "polydem_post/particle_frame.hpp"
+#include "polydem_post/run_collection.hpp"
 
 namespace polydem {
 
@@ -33,12 +35,16 @@ struct HopperSeries {
   std::vector<double> time;            // s, the frame's field data (exact), not run.pvd's text
   std::vector<double> mass_in_hopper;  // kg
   std::vector<std::int64_t> bodies_in_hopper;
+  // Empty for a finished run; else why it did not finish (read with UnfinishedRun::kAllow), to warn with.
+  std::string unfinished;
 };
 
 // Reads run.pvd and then each particle frame in turn. Throws InputError naming the offending file for
 // a missing or corrupt frame, a frame whose time disagrees with run.pvd, or run constants that change
-// between frames.
-HopperSeries read_hopper_series(const std::filesystem::path& run_dir);
+// between frames. A run whose run.json does not say finished is refused (InputError naming run.json)
+// unless `unfinished` allows it.
+HopperSeries read_hopper_series(const std::filesystem::path& run_dir,
+                                UnfinishedRun unfinished = UnfinishedRun::kRefuse);
 
 // CSV with the header time_s,mass_in_hopper_kg,bodies_in_hopper (the column names of mass.csv), numbers
 // written so that they read back exactly. Throws RequestError when the file cannot be written.

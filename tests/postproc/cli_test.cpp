@@ -135,6 +135,25 @@ TEST_F(Cli, RequestsTheDataCannotAnswerAreExitTwo) {
   EXPECT_EQ(result.err.find('\n'), result.err.size() - 1) << "one line: " << result.err;
 }
 
+// A run that did not finish (here interrupted) is refused naming run.json; --allow-unfinished reads its
+// frames with a warning that names the run and its status.
+TEST_F(Cli, AnUnfinishedRunIsRefusedUnlessAllowed) {
+  SyntheticRunJson interrupted;
+  interrupted.status = "interrupted";
+  write_run_json(run_dir(), interrupted);
+  CliResult result = discharge();
+  EXPECT_EQ(result.exit_code, 2) << result.err;
+  EXPECT_NE(result.err.find("run.json"), std::string::npos) << result.err;
+  EXPECT_NE(result.err.find("--allow-unfinished"), std::string::npos) << result.err;
+  EXPECT_EQ(result.out, "");
+
+  result = discharge("--allow-unfinished");
+  EXPECT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.err.find("warning"), std::string::npos) << result.err;
+  EXPECT_NE(result.err.find("interrupted"), std::string::npos) << result.err;
+  EXPECT_EQ(last_line(result.out).rfind("design result: discharge rate 5 kg/s", 0), 0u) << result.out;
+}
+
 TEST_F(Cli, HelpExplainsTheCommands) {
   const CliResult general = run_cli(scratch_, "--help");
   EXPECT_EQ(general.exit_code, 0);
