@@ -59,6 +59,13 @@ std::string format_general(double v, int digits) {
   return buffer;
 }
 
+// Sizes a template may use, in its own units (before particles.shape_scale): far beyond any unit a
+// template is written in, and within them the volume (r^3) and second moments (r^5) stay normal doubles.
+// Outside them 1e300 gave an infinite volume and 1e-120 a zero one that kept the octree busy for minutes
+// (found by fuzz/cluster_file_fuzzer.cpp).
+constexpr double kSmallestSize = 1e-30;
+constexpr double kLargestSize = 1e30;
+
 void check_spheres(const std::vector<SubSphere>& spheres, const std::string& label) {
   if (spheres.empty()) throw InputError(label + ": a cluster needs at least one sub-sphere");
   for (std::size_t i = 0; i < spheres.size(); ++i) {
@@ -66,6 +73,11 @@ void check_spheres(const std::vector<SubSphere>& spheres, const std::string& lab
     if (!s.centre.allFinite() || !std::isfinite(s.radius) || !(s.radius > 0.0))
       throw InputError(label + ": sub-sphere " + std::to_string(i) +
                        " needs a finite centre and a positive, finite radius");
+    if (!(s.radius >= kSmallestSize && s.radius <= kLargestSize) ||
+        s.centre.cwiseAbs().maxCoeff() > kLargestSize)
+      throw InputError(label + ": sub-sphere " + std::to_string(i) +
+                       " needs a radius in [1e-30, 1e30] and centre coordinates within +-1e30 (the "
+                       "template's own units; scale it with particles.shape_scale)");
   }
 }
 

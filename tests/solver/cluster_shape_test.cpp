@@ -114,6 +114,32 @@ TEST(ClusterShape, SingleSphereIsExact) {
   EXPECT_EQ(shape.bounding_radius(), r);
 }
 
+// Sizes outside [1e-30, 1e30] overflow the volume (r^3) or the second moments (r^5) of a double, or
+// underflow them to zero (the fuzzer's reproducers: 1e300 gave an infinite volume, 1e-120 a zero one and
+// two such spheres minutes in the octree): refused at once, naming the template and the sub-sphere.
+TEST(ClusterShape, SizesADoubleCannotHoldAreRefusedNamingTheSubSphere) {
+  const auto error = [](const std::vector<SubSphere>& spheres) -> std::string {
+    try {
+      ClusterShape(spheres, "huge.clu");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  for (const double r : {1e300, 1e31, 1e-31, 1e-120}) {
+    const std::string e = error({{Vec3::Zero(), 1e-3}, {Vec3(1e-3, 0, 0), r}});
+    EXPECT_NE(e.find("huge.clu: sub-sphere 1 needs a radius in [1e-30, 1e30]"), std::string::npos) << r << e;
+  }
+  EXPECT_NE(error({{Vec3(0, 0, 2e30), 1.0}}).find("sub-sphere 0"), std::string::npos);
+  // The bounds themselves are usable sizes: a ball of radius 1e30 or 1e-30 has a finite, positive volume.
+  for (const double r : {1e30, 1e-30}) {
+    const ClusterShape shape({{Vec3::Zero(), r}}, "edge.clu");
+    EXPECT_TRUE(std::isfinite(shape.volume()) && shape.volume() > 0.0) << r;
+    EXPECT_TRUE(shape.principal_inertia(1.0).allFinite() && shape.principal_inertia(1.0).minCoeff() > 0.0)
+        << r;
+  }
+}
+
 // Three disjoint balls in an L, in a plane tilted against the input axes, with different radii: the union
 // is the sum, so COM and tensor follow exactly from the ball formulas and the parallel-axis theorem.
 TEST(ClusterShape, PrincipalAxesOfAnLMatchTheParallelAxisTheorem) {
