@@ -20,8 +20,8 @@ struct MassCsv {
 };
 
 // Throws InputError "FILE:LINE: what" for a missing file, a header other than the contract's, a row
-// with the wrong number of fields, a field that is not a finite number (counts: an integer) or is negative, a time
-// earlier than the row before, or a file with no data rows. Blank lines are skipped.
+// with the wrong number of fields, a field that is not a finite number (counts: an integer) or is negative, a
+// time earlier than the row before, or a file with no data rows. Blank lines are skipped.
 MassCsv read_mass_csv(const std::filesystem::path& file);
 
 }  // namespace polydem

@@ -5,8 +5,8 @@
 //
 // Signals: SIGINT and SIGTERM only set a flag (all a handler may safely do); the run stops at the end of
 // the current step, writes what it owes and exits 128 + the signal number. The handler is one-shot, so a
-// second Ctrl-C kills at once, leaving what a SIGKILL leaves (solver/DESIGN.md, "Run lifecycle"). SIGXFSZ is ignored so
-// that the file-size limit shows as a write error (EFBIG) naming the file, like a full disk.
+// second Ctrl-C kills at once, leaving what a SIGKILL leaves (solver/DESIGN.md, "Run lifecycle"). SIGXFSZ is
+// ignored so that the file-size limit shows as a write error (EFBIG) naming the file, like a full disk.
 #include <unistd.h>
 
 #include <csignal>

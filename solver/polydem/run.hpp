@@ -18,12 +18,12 @@
 // executable, threads, wall time and status. And it records the bed when the gate starts to open: body
 // count, bodies still waiting to be poured, bed height and kinetic energy.
 //
-// The run's lifecycle (solver/DESIGN.md, "Run lifecycle"): run.json is rewritten at every frame with status "running", the
-// time of the update and the process that writes it (pid, host, boot id, the process's start time), so a
-// reader can tell a live run from a killed one: only the end of the run writes "finished", "failed" or
-// "interrupted". A stop request (the CLI's SIGINT/SIGTERM handler sets RunOptions::stop_signal) ends the
-// run at the end of the current step: the frame and mass rows it owes, run.json "interrupted" with the
-// step and time reached. A write that fails (disk full) throws OutputError after recording "failed".
+// The run's lifecycle (solver/DESIGN.md, "Run lifecycle"): run.json is rewritten at every frame with status
+// "running", the time of the update and the process that writes it (pid, host, boot id, the process's start
+// time), so a reader can tell a live run from a killed one: only the end of the run writes "finished",
+// "failed" or "interrupted". A stop request (the CLI's SIGINT/SIGTERM handler sets RunOptions::stop_signal)
+// ends the run at the end of the current step: the frame and mass rows it owes, run.json "interrupted" with
+// the step and time reached. A write that fails (disk full) throws OutputError after recording "failed".
 #pragma once
 
 #include <csignal>

@@ -2,8 +2,8 @@
 // (RLIMIT_FSIZE, set between fork and exec), so the first file to outgrow it fails with EFBIG exactly as
 // a full disk fails with ENOSPC. mass.csv is rewritten whole at every frame and grows by a row per step
 // here, so it is the file that outgrows the limit, after a few frames are on disk. What must hold
-// (solver/DESIGN.md, "Run lifecycle"): exit 74 with a message naming the file, no temporary left, every file on disk whole,
-// run.json saying the run failed and why.
+// (solver/DESIGN.md, "Run lifecycle"): exit 74 with a message naming the file, no temporary left, every file
+// on disk whole, run.json saying the run failed and why.
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <sys/wait.h>

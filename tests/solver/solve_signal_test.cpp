@@ -1,8 +1,8 @@
 // A run stopped from outside, as it happens to a user: the real polydem-solve binary in a child process,
 // sent SIGTERM, SIGINT or SIGKILL while it writes frames. What must hold afterwards is what a reader of
-// the run directory relies on (solver/DESIGN.md, "Run lifecycle"): exit code, run.json's status, run.pvd listing the frames
-// on disk, every VTU readable, mass.csv whole. Each run is a dozen spheres falling out of design 1 with
-// frames every 40 steps, so a stop at a random moment is likely to land in a frame write.
+// the run directory relies on (solver/DESIGN.md, "Run lifecycle"): exit code, run.json's status, run.pvd
+// listing the frames on disk, every VTU readable, mass.csv whole. Each run is a dozen spheres falling out of
+// design 1 with frames every 40 steps, so a stop at a random moment is likely to land in a frame write.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
