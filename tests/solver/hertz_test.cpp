@@ -14,6 +14,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "impact_measure.hpp"
 #include "polydem/hertz_mindlin.hpp"
 #include "test_scenes.hpp"
 
@@ -46,10 +47,7 @@ double hertz_duration(double reduced_mass, double radius, double speed) {
   return 2.9432 * delta_max / speed;
 }
 
-struct ImpactResult {
-  double restitution;
-  double duration;
-};
+using test::ImpactResult;
 
 // The law's normal equation of motion for one impact at `speed`, RK4 with `steps_per_contact` steps of
 // the undamped duration; the end is interpolated where the overlap returns to zero.
@@ -82,24 +80,6 @@ ImpactResult reference_impact(double restitution, double reduced_mass, double ra
   return {0.0, 0.0};
 }
 
-// Runs until the bodies separate; the duration is taken between the interpolated zero crossings of the
-// gap, so it is not quantised to the time step.
-template <class Gap, class Speed>
-ImpactResult measure(Solver& solver, Gap gap, Speed approach_speed) {
-  const double v_in = approach_speed();
-  const double dt = solver.scene().time_step;
-  double previous = gap(), t_start = -1.0, t_end = -1.0;
-  for (int k = 0; k < 100000 && t_end < 0.0; ++k) {
-    solver.step();
-    const double g = gap();
-    const double t = solver.world().time;
-    if (previous > 0.0 && g <= 0.0) t_start = t - dt * g / (g - previous);
-    if (previous <= 0.0 && g > 0.0 && t_start >= 0.0) t_end = t - dt * g / (g - previous);
-    previous = g;
-  }
-  return {-approach_speed() / v_in, t_end - t_start};
-}
-
 // Two equal spheres meeting head-on at `speed` (relative), 200 steps per undamped contact.
 ImpactResult pair_impact(double restitution, double speed) {
   Scene s = hertz_scene(restitution);
@@ -109,7 +89,7 @@ ImpactResult pair_impact(double restitution, double speed) {
   test::add_sphere(s, Vec3(r + 1e-5, 0, 0), Vec3(-speed / 2.0, 0, 0));
   Solver solver(s, 1);
   const World& w = solver.world();
-  return measure(
+  return test::measure_impact(
       solver, [&] { return (w.position[1] - w.position[0]).norm() - 2.0 * r; },
       [&] { return w.velocity[0].x() - w.velocity[1].x(); });
 }
@@ -124,7 +104,7 @@ ImpactResult wall_impact(double restitution, double speed) {
   test::add_sphere(s, Vec3(0.03, -0.01, r + 1e-5), Vec3(0, 0, -speed));
   Solver solver(s, 1);
   const World& w = solver.world();
-  return measure(
+  return test::measure_impact(
       solver, [&] { return w.position[0].z() - r; }, [&] { return w.velocity[0].z(); });
 }
 

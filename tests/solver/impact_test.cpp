@@ -1,37 +1,17 @@
-// Normal impacts against the closed form of the linear spring-dashpot (paper-numbers.md 7e, E1-E2):
+// Normal impacts against the closed form of the linear spring-dashpot (the damped linear oscillator):
 // the rebound speed ratio equals the configured restitution and the contact lasts pi / omega.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <iostream>
 
+#include "impact_measure.hpp"
 #include "test_scenes.hpp"
 
 namespace polydem {
 namespace {
 
-struct ImpactResult {
-  double restitution;
-  double duration;
-};
-
-// Runs until the bodies separate; the duration is taken between the interpolated zero crossings of the
-// gap, so it is not quantised to the time step.
-template <class Gap, class Speed>
-ImpactResult measure(Solver& solver, Gap gap, Speed approach_speed) {
-  const double v_in = approach_speed();
-  const double dt = solver.scene().time_step;
-  double previous = gap(), t_start = -1.0, t_end = -1.0;
-  for (int k = 0; k < 100000 && t_end < 0.0; ++k) {
-    solver.step();
-    const double g = gap();
-    const double t = solver.world().time;
-    if (previous > 0.0 && g <= 0.0) t_start = t - dt * g / (g - previous);
-    if (previous <= 0.0 && g > 0.0 && t_start >= 0.0) t_end = t - dt * g / (g - previous);
-    previous = g;
-  }
-  return {-approach_speed() / v_in, t_end - t_start};
-}
+using test::ImpactResult;
 
 TEST(Impact, SphereSphereRestitutionAndDuration) {
   for (double e : {0.5, 0.7, 0.9}) {
@@ -47,7 +27,7 @@ TEST(Impact, SphereSphereRestitutionAndDuration) {
     test::add_sphere(s, Vec3(r + 1e-4, 0, 0), Vec3(-0.5, 0, 0));
     Solver solver(s, 1);
     const World& w = solver.world();
-    const ImpactResult res = measure(
+    const ImpactResult res = test::measure_impact(
         solver, [&] { return (w.position[1] - w.position[0]).norm() - 2.0 * r; },
         [&] { return w.velocity[0].x() - w.velocity[1].x(); });
     EXPECT_NEAR(res.restitution, e, 0.01 * e) << "e = " << e;
@@ -71,7 +51,7 @@ TEST(Impact, SphereWallRestitutionAndDuration) {
     test::add_sphere(s, Vec3(0.03, -0.01, r + 1e-4), Vec3(0, 0, -1.0));
     Solver solver(s, 1);
     const World& w = solver.world();
-    const ImpactResult res = measure(
+    const ImpactResult res = test::measure_impact(
         solver, [&] { return w.position[0].z() - r; }, [&] { return w.velocity[0].z(); });
     EXPECT_NEAR(res.restitution, e, 0.01 * e) << "e = " << e;
     EXPECT_NEAR(res.duration, tc, 0.02 * tc) << "e = " << e;
@@ -91,7 +71,7 @@ TEST(Impact, RestitutionAtDefaultTimeStep) {
   test::add_sphere(s, Vec3(0.03, -0.01, r + 1e-4), Vec3(0, 0, -2.0));
   Solver solver(s, 1);
   const World& w = solver.world();
-  const ImpactResult res = measure(
+  const ImpactResult res = test::measure_impact(
       solver, [&] { return w.position[0].z() - r; }, [&] { return w.velocity[0].z(); });
   EXPECT_NEAR(res.restitution, 0.7, 0.007);
   std::cout << "sphere-wall at dt = 1e-5 s: measured e = " << res.restitution << "\n";
