@@ -1,7 +1,8 @@
 // polydem-make-polyhedra: writes the paper's three polyhedral shapes (Höhner et al. 2012, §4 and Fig. 6:
 // PS1/PS2/PS3 with 112/24/12 triangles) as OBJ meshes in metres, centred on the origin.
 //
-// The figure is lost, so the constructions are guesses with the right counts (paper-numbers.md §3):
+// The figure is lost, so the constructions are guesses with the right counts (docs/hoehner2012.md,
+// Particles):
 //   ps1  UV sphere, 8 longitudes x 8 latitude bands: 58 vertices, 112 triangles, every vertex on the sphere;
 //   ps2  cube plus one apex over each face, the apexes pushed out to the sphere: 14 vertices, 24 triangles;
 //   cube 8 vertices, 12 triangles.

@@ -100,7 +100,7 @@ def write_stl(path, name, tris):
 # ----------------------------------------------------------------------------- contact parameters
 
 def damping_ratio(e):
-    """zeta = -ln e / sqrt(pi^2 + ln^2 e) (eq. E2 of paper-numbers.md)."""
+    """zeta = -ln e / sqrt(pi^2 + ln^2 e) (the damping ratio that gives restitution e for a linear spring-dashpot)."""
     le = math.log(e)
     return -le / math.sqrt(math.pi ** 2 + le * le)
 

@@ -3,8 +3,8 @@
 // flat-bottom bin), closed by a gate plate below the orifice that slides open in +x.
 //
 // Fig. 7 of the paper is lost; we assume a pyramidal frustum (all four walls at alpha) and H measured
-// above the hopper section (paper-numbers.md 4). The interior is convex, so it is described exactly by
-// half-spaces, which the fill uses to place bodies.
+// above the hopper section (docs/hoehner2012.md, Hoppers). The interior is convex, so it is described exactly
+// by half-spaces, which the fill uses to place bodies.
 #pragma once
 
 #include <string>

@@ -164,10 +164,11 @@ inline constexpr double kMinStepsPerContact = 20.0;
 // scene has no polyhedra).
 double wall_prism_depth(const Scene& scene);
 
-// Duration of an undamped-to-damped linear contact between masses with reduced mass m_eff (eq. E1 of
-// paper-numbers.md 7e): t_c = pi / sqrt(k/m_eff - (c/2m_eff)^2).
+// Duration of an undamped-to-damped linear contact between masses with reduced mass m_eff (the damped
+// linear oscillator): t_c = pi / sqrt(k/m_eff - (c/2m_eff)^2).
 double contact_duration(const ContactModel& model, double reduced_mass);
-// Dashpot coefficient c_n that gives the model's restitution for reduced mass m_eff (eq. E2).
+// Dashpot coefficient c_n that gives the model's restitution for reduced mass m_eff:
+// c_n = 2 zeta sqrt(k m_eff) with zeta = -ln e / sqrt(pi^2 + ln^2 e).
 double normal_damping(const ContactModel& model, double reduced_mass);
 
 struct ShortestContact {

@@ -792,8 +792,8 @@ Scene build_scene(const Values& v, const std::string& label) {
     v.fail("fill.mass", what.substr(what.find(": ") + 2));
   }
   {
-    // The solid fraction of a poured random packing of spheres (about 0.6, paper-numbers 7d); the measured
-    // bed is recorded in run.json when the gate starts to open.
+    // The solid fraction of a poured random packing of spheres (about 0.6, docs/hoehner2012.md, Beverloo);
+    // the measured bed is recorded in run.json when the gate starts to open.
     constexpr double kEstimatedSolidFraction = 0.6;
     std::size_t poured = 0;
     for (const InsertionBatch& b : scene.insertions) poured += b.bodies.size();

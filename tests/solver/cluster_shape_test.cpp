@@ -427,7 +427,7 @@ TEST(CommittedClusters, LoadWithThePapersSphereCounts) {
     for (const SubSphere& s : shape.spheres()) sum += ball_volume(s.radius);
     EXPECT_LT(shape.volume() + shape.union_properties().volume_bound, sum) << path;  // overlaps removed
     EXPECT_LE(shape.volume() - shape.union_properties().volume_bound, ball_volume(0.0125)) << path;
-    // Coarser approximations of more angular shapes hold less volume (paper-numbers section 3).
+    // Coarser approximations of more angular shapes hold less volume (docs/hoehner2012.md, Particles).
     EXPECT_LT(shape.volume() + shape.union_properties().volume_bound, previous) << path;
     previous = shape.volume() - shape.union_properties().volume_bound;
   }

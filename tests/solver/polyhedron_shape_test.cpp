@@ -159,7 +159,7 @@ TEST(PolyhedronShape, PaperShapesFromCommittedMeshes) {
     EXPECT_EQ(s.face_count(), p.faces) << p.file;
     EXPECT_EQ(s.edge_count(), p.edges) << p.file;
     EXPECT_EQ(s.vertex_count(), p.vertices) << p.file;
-    // paper-numbers §3 table, three digits.
+    // The V / V_sphere column of meshes/README.md, three digits.
     EXPECT_NEAR(s.volume() / sphere, p.volume_ratio, 5e-4) << p.file;
     // Reading A: every vertex on the d = 25 mm sphere, centred, so the bounding radius is d/2.
     EXPECT_NEAR(s.bounding_radius(), r, 1e-15) << p.file;

@@ -174,7 +174,8 @@ TEST(SceneLoader, ExtraWallMeshesResolveAgainstTheSceneFile) {
 }
 
 TEST(SceneLoader, PolyhedronShapesLoadWithTheirMassProperties) {
-  // 15 kg of each committed polyhedron (paper-numbers.md 3, reading A: vertices on the 25 mm sphere).
+  // 15 kg of each committed polyhedron (docs/hoehner2012.md, Particles; reading A: vertices on the 25 mm
+  // sphere).
   const Scene ps1 = test::design1({"particles.shape=ps1"});
   EXPECT_EQ(ps1.templates[0].kind, ShapeKind::kPolyhedron);
   EXPECT_EQ(ps1.templates[0].polyhedron->triangle_count(), 112);

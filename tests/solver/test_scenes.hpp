@@ -11,7 +11,7 @@
 
 namespace polydem::test {
 
-// PE sphere of paper-numbers.md 2: d = 25 mm, rho = 950 kg/m^3, k_n = 1e5 N/m, e = 0.7, k_t = 2/7 k_n.
+// PE sphere of docs/hoehner2012.md: d = 25 mm, rho = 950 kg/m^3, k_n = 1e5 N/m, e = 0.7, k_t = 2/7 k_n.
 inline Scene sphere_scene(double diameter = 0.025, double density = 950.0) {
   Scene s;
   s.source = "test scene";
