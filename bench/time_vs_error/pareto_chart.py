@@ -86,6 +86,8 @@ def draw(rows, error_of, spread_of, title, y_title, out):
         line.SetColor(colour[0], colour[1], colour[2], 255)
         line.SetWidth(2.0)
         spread = spread_of(fam)
+        if spread is None:
+            continue
         t = table([("cpu", [x_lo, x_hi]), (fam + " seed spread", [spread, spread])])
         keep.append(t)
         dash = chart.AddPlot(vtkChart.LINE)
@@ -122,13 +124,14 @@ def main():
     def dev(r):
         return max(abs(float(r["rate_dev"])), abs(float(r["res_dev"])))
 
-    l1_spread = {f: max(float(r["l1"]) for r in rs) for f, rs in refs.items()}
-    dev_spread = {f: max(dev(r) for r in rs) for f, rs in refs.items()}
+    # One reference seed: no spread to draw.
+    l1_spread = {f: max(float(r["l1"]) for r in rs) for f, rs in refs.items() if len(rs) > 1}
+    dev_spread = {f: max(dev(r) for r in rs) for f, rs in refs.items() if len(rs) > 1}
     out = sys.argv[2]
-    draw(rows, lambda r: float(r["l1"]), lambda f: l1_spread.get(f, 0.0),
+    draw(rows, lambda r: float(r["l1"]), l1_spread.get,
          "Error against run time: L1 distance of the discharge curves", "L1 distance (% of the fill)", out)
     stem = out[:-4] if out.endswith(".png") else out
-    draw(rows, dev, lambda f: dev_spread.get(f, 0.0), "Error against run time: rate and residual",
+    draw(rows, dev, dev_spread.get, "Error against run time: rate and residual",
          "max(|rate deviation|, |residual deviation|) (%)", stem + "_dev.png")
 
 

@@ -30,8 +30,9 @@ time of a one-thread run mostly measures the other load. Speed-up = reference pr
 the seeds) / the variant's.
 
 Runs that finished before with the same overrides and the same solver binary are reused, so a killed
-program resumes and a second call only redoes the analysis. At most --jobs runs at once, each
-`nice -n 10` with one thread, in the order of VARIANTS (references first).
+program resumes and a second call only redoes the analysis; a run that an earlier call left going
+is waited for. At most --jobs runs at once, each `nice -n 10` with one thread: the references first,
+then the variants of spheres and clusters, then those of the polyhedra, each in the order of VARIANTS.
 Writes RESULTS/table.md, RESULTS/table.csv and RESULTS/pareto.png (vtkChartXY through pvbatch, see
 pareto_chart.py) and prints the table.
 """
@@ -100,10 +101,10 @@ VARIANTS = [
     ("flow stop", ALL, ["stop.enabled=true", "stop.margin=0.3", "stop.idle_time=0.3"]),
     ("dt 1e-5 s", NONSPHERE, ["time.dt=1e-5", "time.allow_coarse_step=true"]),
     ("translational dt", NONSPHERE, ["time.dt=translational", "time.allow_coarse_step=true"]),
-    ("contact points #1", (POLY,), ["polyhedra.contact_points=1"]),
-    ("Cundall", (POLY,), ["polyhedra.common_plane=cundall"]),
-    ("sum of forces", NONSPHERE, ["particles.multi_contact=sum"]),
     ("skin x2", ALL, ["neighbour.skin=5e-3"]),
+    ("Cundall", (POLY,), ["polyhedra.common_plane=cundall"]),
+    ("contact points #1", (POLY,), ["polyhedra.contact_points=1"]),
+    ("sum of forces", NONSPHERE, ["particles.multi_contact=sum"]),
     ("asleep", ALL, ["world.sleep=on"]),
 ]
 LADDER = re.compile(r"^dt x(\d+)$")
@@ -214,8 +215,24 @@ def finished_before(run, solver):
     return rj if rj.get("status") == "finished" else None
 
 
+def wait_if_running(run):
+    """A run still going in another process (an earlier call of this program that was stopped while
+    its solvers went on) is waited for rather than started again."""
+    try:
+        with open(os.path.join(run.dir, "run.json")) as f:
+            rj = json.load(f)
+        pid = int(rj["process"]["pid"])
+        with open("/proc/%d/cmdline" % pid, "rb") as f:
+            alive = rj.get("status") == "running" and run.dir.encode() in f.read()
+    except (OSError, ValueError, KeyError):
+        return
+    while alive and os.path.exists("/proc/%d" % pid):
+        time.sleep(5)
+
+
 def execute(run, solver, mode):
     """Runs one simulation (or reuses it); sets run.status to finished, unstable or failed."""
+    wait_if_running(run)
     rj = finished_before(run, solver)
     if rj is None and os.path.exists(os.path.join(run.dir, "unstable.txt")):
         with open(os.path.join(run.dir, "unstable.txt")) as f:
@@ -332,12 +349,12 @@ def pct(x, ref):
 
 # ---- the program ---------------------------------------------------------------------------------
 
-def plan(mode, families, solver, infos, runs_dir, only):
+def plan(mode, families, solver, infos, runs_dir, only, ref_seeds):
     variants = [v for v in VARIANTS if only is None or v[0] in only]
     refs, rest = [], []
     for fam in families:
         base = mode["sets"] + ["particles.shape=" + fam]
-        for seed in mode["seeds"]:
+        for seed in mode["seeds"][:ref_seeds.get(fam, len(mode["seeds"]))]:
             refs.append(Run(fam, "reference", seed, base + ["fill.seed=%d" % seed],
                             os.path.join(runs_dir, fam, "ref_s%d" % seed)))
     for name, kinds, sets in variants:
@@ -358,6 +375,9 @@ def run_all(runs, solver, mode, jobs):
     """Runs in order, at most `jobs` at once; a ladder rung waits for the rung below and is skipped
     if that one went unstable."""
     todo = [r for r in runs if r.status == "pending"]
+    # References first, then every variant of the cheap families (spheres, clusters), then the
+    # polyhedra variant by variant: what a cut-short call leaves undone is the dearest.
+    todo.sort(key=lambda r: (r.variant != "reference", FAMILY_KIND[r.family] == POLY))
     below = {}
     for r in todo:
         k = LADDER.match(r.variant)
@@ -396,8 +416,8 @@ def analyse(mode, families, refs, rest):
     rows = []
     summary = {}
     for fam in families:
-        rs = [r for r in refs if r.family == fam]
-        if any(r.status != "finished" for r in rs):
+        rs = [r for r in refs if r.family == fam and r.status == "finished"]
+        if not rs:
             summary[fam] = None
             continue
         ms = [measure(r, mode) for r in rs]
@@ -408,9 +428,10 @@ def analyse(mode, families, refs, rest):
                "residual": statistics.fmean(m["residual"] for m in ms),
                "cpu": statistics.fmean(m["cpu"] for m in ms), "m": mean_m, "fill": fill, "dt": ms[0]["dt"],
                "cross": cross}
-        ref["spread_l1"] = max(l1(m["m"], mean_m, fill) for m in ms)
-        ref["spread_rate"] = max(abs(pct(m["rate"], ref["rate"])) for m in ms)
-        ref["spread_res"] = max(abs(pct(m["residual"], ref["residual"])) for m in ms)
+        ref["seeds"] = len(ms)
+        ref["spread_l1"] = max(l1(m["m"], mean_m, fill) for m in ms) if len(ms) > 1 else None
+        ref["spread_rate"] = max(abs(pct(m["rate"], ref["rate"])) for m in ms) if len(ms) > 1 else None
+        ref["spread_res"] = max(abs(pct(m["residual"], ref["residual"])) for m in ms) if len(ms) > 1 else None
         summary[fam] = ref
         for r, m in zip(rs, ms):
             rows.append(row_of(r, m, ref, fam))
@@ -434,7 +455,10 @@ def row_of(r, m, ref, fam):
          "residual": 100 * m["residual"], "res_dev": pct(m["residual"], ref["residual"]), "cpu": m["cpu"],
          "wall": m["wall"], "speedup": ref["cpu"] / m["cpu"], "load": r.load, "end": m["end"],
          "reason": m["reason"], "overrides": "", "note": r.note}
-    if r.variant != "reference":
+    if r.variant != "reference" and ref["seeds"] == 1:
+        d["overrides"] = overrides_of(r, MODE)
+        d["beyond"] = d["ok"] = "no spread (1 seed)"
+    elif r.variant != "reference":
         d["overrides"] = overrides_of(r, MODE)
         beyond = []
         if d["l1"] > 100 * ref["spread_l1"]:
@@ -488,16 +512,18 @@ def write_tables(rows, summary, results, header):
             w.writerow(["" if row.get(k) is None else row.get(k) for k, _ in COLUMNS])
     lines = header + ["", "Reference (mean of the seeds) and seed spread (largest deviation of one seed from "
                       "the mean):", "",
-                      "| family | dt auto [s] | rate [kg/s] | spread [%] | residual [% fill] | spread [%] | "
+                      "| family | seeds | dt auto [s] | rate [kg/s] | spread [%] | residual [% fill] | spread [%] | "
                       "L1 spread [% fill] | CPU [s] | seed 1 rate over the check window: polydem-post = ours [kg/s] |",
-                      "|---|---|---|---|---|---|---|---|---|"]
+                      "|---|---|---|---|---|---|---|---|---|---|"]
     for fam, ref in summary.items():
         if ref is None:
-            lines.append("| %s | reference not finished | | | | | | | |" % fam)
+            lines.append("| %s | reference not finished | | | | | | | | |" % fam)
             continue
-        lines.append("| %s | %.4g | %.3f | %.1f | %.2f | %.1f | %.3f | %.1f | %.3f |" % (
-            fam, ref["dt"], ref["rate"], ref["spread_rate"], 100 * ref["residual"], ref["spread_res"],
-            100 * ref["spread_l1"], ref["cpu"], ref["cross"]))
+        spread = ("%.1f" % ref["spread_rate"], "%.1f" % ref["spread_res"], "%.3f" % (100 * ref["spread_l1"])) \
+            if ref["seeds"] > 1 else ("1 seed",) * 3
+        lines.append("| %s | %d | %.4g | %.3f | %s | %.2f | %s | %s | %.1f | %.3f |" % (
+            fam, ref["seeds"], ref["dt"], ref["rate"], spread[0], 100 * ref["residual"], spread[1], spread[2],
+            ref["cpu"], ref["cross"]))
     for fam in summary:
         lines += ["", "### " + fam, "", "| " + " | ".join(t for _, t in MD_COLUMNS) + " |",
                   "|" + "---|" * len(MD_COLUMNS)]
@@ -530,6 +556,8 @@ def main():
     ap.add_argument("--families", default=None, help="comma-separated subset of the mode's families")
     ap.add_argument("--only", default=None, help="comma-separated variant names to run (default all)")
     ap.add_argument("--jobs", type=int, default=2, help="simulations at once (default 2)")
+    ap.add_argument("--ref-seeds", default="", help="fewer reference seeds for some families, e.g. ps3=1 "
+                    "(with one seed a family has no spread and no verdict)")
     ap.add_argument("--analyse-only", action="store_true", help="run nothing; table from the runs on disk")
     ap.add_argument("--no-chart", action="store_true", help="skip the PNG")
     args = ap.parse_args()
@@ -538,6 +566,7 @@ def main():
     runs_dir = os.path.abspath(args.runs or os.path.join(ROOT, "build", "time_vs_error", name))
     results = os.path.abspath(args.results or os.path.join(runs_dir, "results"))
     families = args.families.split(",") if args.families else mode["families"]
+    ref_seeds = {f: int(n) for f, n in (x.split("=") for x in args.ref_seeds.split(",") if x)}
     only = set(args.only.split(",")) if args.only else (set(mode["variants"]) if "variants" in mode else None)
     for p in (SOLVER, POST):
         if not os.access(p, os.X_OK):
@@ -547,7 +576,7 @@ def main():
     for fam in families:
         print("%-7s dt auto %.5g s, translational %.5g s, t_c %.5g s" % (
             fam, infos[fam]["dt_auto"], infos[fam]["dt_translational"], infos[fam]["t_c"]))
-    refs, rest = plan(mode, families, solver, infos, runs_dir, only)
+    refs, rest = plan(mode, families, solver, infos, runs_dir, only, ref_seeds)
     start = time.time()
     load0 = os.getloadavg()
     if args.analyse_only:
@@ -563,12 +592,12 @@ def main():
     else:
         run_all(refs + rest, solver, mode, args.jobs)
     rows, summary = analyse(mode, families, refs, rest)
-    git = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], stdout=subprocess.PIPE,
+    git = subprocess.run(["git", "-C", ROOT, "log", "-1", "--format=%h", "--", "solver"], stdout=subprocess.PIPE,
                          text=True).stdout.strip()
     dirty = subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no", "solver"],
                            stdout=subprocess.PIPE, text=True).stdout.strip()
     header = ["# Run time against error (%s mode)" % name, "",
-              "Solver binary hash %s, built from commit %s%s. Scene: `%s` with `%s`; rate window %.2f-%.2f s; "
+              "Solver binary hash %s, built from the solver/ of commit %s%s. Scene: `%s` with `%s`; rate window %.2f-%.2f s; "
               "L1 over %.2f-%.2f s. This call: %.0f s of wall time, load average %.1f at the start, %.1f at "
               "the end (1, 5, 15 min at the start: %s)." % (
                   solver.binary_hash, git, " (solver/ modified)" if dirty else "", mode["scene"],
