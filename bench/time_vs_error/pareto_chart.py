@@ -2,12 +2,12 @@
 
 usage: xvfb-run -a -s "-screen 0 1280x1024x24" pvbatch pareto_chart.py TABLE.csv OUT.png
 
-Writes OUT.png (error = L1 distance of the discharge curves, % of the fill) and OUT_dev.png
-(error = the larger of |rate deviation| and |residual deviation|, %), both against the run's
-processor time on a log axis. Each family: every finished run as a point (the reference seeds
-included), its Pareto front as a solid line (over the variants and the seed-1 reference, which has the
-variants' seed: the runs no cheaper run beats), and its seed spread as
-a dashed line (a point under it cannot be told from the reference by three seeds).
+Writes OUT.png (error = L1 distance of the discharge curves, % of the fill) and OUT_dev.png (error =
+the larger of |rate deviation| and |residual deviation|, %, with the 2 % line), both against the
+run's processor time on a log axis. Each family: every finished run as a point (the reference seeds
+included), its Pareto front as a solid line (over the variants and the seed-1 reference they are
+compared with: the runs no cheaper run beats), and its seed spread as a dashed line (a point under it
+is no farther from the reference than another seed is).
 """
 import csv
 import math
@@ -47,7 +47,7 @@ def pareto(points):
     return front
 
 
-def draw(rows, error_of, spread_of, title, y_title, out):
+def draw(rows, error_of, spread_of, title, y_title, out, threshold=None):
     view = vtkContextView()
     view.GetRenderer().SetBackground(1.0, 1.0, 1.0)
     view.GetRenderWindow().SetSize(1100, 750)
@@ -95,6 +95,15 @@ def draw(rows, error_of, spread_of, title, y_title, out):
         dash.SetColor(colour[0], colour[1], colour[2], 255)
         dash.SetWidth(1.0)
         dash.GetPen().SetLineType(vtkPen.DASH_LINE)
+    if threshold is not None:
+        t = table([("cpu", [x_lo, x_hi]), ("%g %% (the criterion for a default)" % threshold,
+                                          [threshold, threshold])])
+        keep.append(t)
+        line = chart.AddPlot(vtkChart.LINE)
+        line.SetInputData(t, 0, 1)
+        line.SetColor(0, 0, 0, 255)
+        line.SetWidth(1.5)
+        line.GetPen().SetLineType(vtkPen.DOT_LINE)
     y_axis.SetMinimum(0.0)
     y_axis.SetMaximum(1.05 * y_hi if y_hi > 0 else 1.0)
     y_axis.SetBehavior(vtkAxis.FIXED)
@@ -132,7 +141,7 @@ def main():
          "Error against run time: L1 distance of the discharge curves", "L1 distance (% of the fill)", out)
     stem = out[:-4] if out.endswith(".png") else out
     draw(rows, dev, dev_spread.get, "Error against run time: rate and residual",
-         "max(|rate deviation|, |residual deviation|) (%)", stem + "_dev.png")
+         "max(|rate deviation|, |residual deviation|) (%)", stem + "_dev.png", threshold=2.0)
 
 
 if __name__ == "__main__":

@@ -15,16 +15,18 @@ and then each variant of VARIANTS (one seed) that applies to the family. Each va
 A variant whose key the solver does not know (polydem-solve --list-keys) is listed as "key missing"
 instead of run, so a variant for a feature still to land is one line in VARIANTS.
 
-Metrics, each against the mean of the reference seeds (mass in the hopper m(t) from mass.csv):
+Metrics, each against the seed-1 reference (the variants run with seed 1; mass in the hopper m(t)
+from mass.csv):
   L1        integral of |m_variant(t) - m_ref(t)| over [gate_open_start, end_time], divided by the fill
             mass and by that span: the mean distance of the discharge curves as a fraction of the fill;
   rate      minus the least-squares slope of m(t) over the rate window (the same fit is checked
             against polydem-post discharge's mass.csv rate for every seed-1 reference, over a window
             holding three frames);
   residual  m(end_time) as a fraction of the fill (a run that stopped early holds its last value);
-and their seed spread: the largest deviation of one reference seed from the reference mean. A variant
-is "beyond spread" when a deviation is larger than that spread, and "ok" for a default when its rate
-and residual deviations are both within 2 % and within the spread.
+and their seed spread: the largest deviation of reference seed 2 or 3 from reference seed 1 in the
+same metric, i.e. what a change of seed alone does. A variant is "beyond spread" when a deviation is
+larger than that spread, and "ok" for a default when its rate and residual deviations are both within
+2 % and within the spread.
 Run time is the solver's processor time (run.json frame timeline): on this shared machine the wall
 time of a one-thread run mostly measures the other load. Speed-up = reference processor time (mean of
 the seeds) / the variant's.
@@ -33,8 +35,8 @@ Runs that finished before with the same overrides and the same solver binary are
 program resumes and a second call only redoes the analysis; a run that an earlier call left going
 is waited for. At most --jobs runs at once, each `nice -n 10` with one thread: the references first,
 then the variants of spheres and clusters, then those of the polyhedra, each in the order of VARIANTS.
-Writes RESULTS/table.md, RESULTS/table.csv and RESULTS/pareto.png (vtkChartXY through pvbatch, see
-pareto_chart.py) and prints the table.
+Writes RESULTS/table.md, RESULTS/table.csv, RESULTS/pareto.png and RESULTS/pareto_dev.png
+(vtkChartXY through pvbatch, see pareto_chart.py) and prints the table.
 """
 import argparse
 import concurrent.futures
@@ -69,19 +71,20 @@ MODES = {
         "families": ["sphere", "cls1", "ps1", "ps3"],
         "seeds": [1, 2, 3],
     },
-    # A few minutes: 0.5 kg, two families, two seeds, a short variant list.
+    # A few minutes on an idle machine: 0.2 kg (a layer one body deep), spheres and PS1, two seeds,
+    # four variants. A smoke check of the chain, not figures to quote.
     "quick": {
         "scene": "hoppers/design1.cfg",
-        "sets": ["hopper.width=0.3", "hopper.height=0.4", "fill.mass=0.5", "hopper.gate_open_start=0.2",
-                 "hopper.gate_open_end=0.3", "time.end_time=0.7", "stop.enabled=false",
+        "sets": ["hopper.width=0.3", "hopper.height=0.4", "fill.mass=0.2", "hopper.gate_open_start=0.15",
+                 "hopper.gate_open_end=0.25", "time.end_time=0.6", "stop.enabled=false",
                  "output.frame_interval=0.1"],
-        "gate_open_start": 0.2,
-        "end_time": 0.7,
-        "rate_window": (0.25, 0.15),
-        "check_window": (0.2, 0.2),
-        "families": ["sphere", "ps3"],
+        "gate_open_start": 0.15,
+        "end_time": 0.6,
+        "rate_window": (0.2, 0.1),
+        "check_window": (0.1, 0.2),
+        "families": ["sphere", "ps1"],
         "seeds": [1, 2],
-        "variants": ["dt x2", "dt x4", "Cundall", "flow stop"],
+        "variants": ["dt x2", "dt x4", "flow stop", "Cundall"],
     },
 }
 
@@ -417,21 +420,20 @@ def analyse(mode, families, refs, rest):
     summary = {}
     for fam in families:
         rs = [r for r in refs if r.family == fam and r.status == "finished"]
-        if not rs:
+        if not rs or rs[0].seed != 1:
             summary[fam] = None
             continue
         ms = [measure(r, mode) for r in rs]
         cross = cross_check(rs[0], mode["check_window"])
-        mean_m = [statistics.fmean(x) for x in zip(*(m["m"] for m in ms))]
-        fill = ms[0]["fill"]
-        ref = {"rate": statistics.fmean(m["rate"] for m in ms),
-               "residual": statistics.fmean(m["residual"] for m in ms),
-               "cpu": statistics.fmean(m["cpu"] for m in ms), "m": mean_m, "fill": fill, "dt": ms[0]["dt"],
-               "cross": cross}
-        ref["seeds"] = len(ms)
-        ref["spread_l1"] = max(l1(m["m"], mean_m, fill) for m in ms) if len(ms) > 1 else None
-        ref["spread_rate"] = max(abs(pct(m["rate"], ref["rate"])) for m in ms) if len(ms) > 1 else None
-        ref["spread_res"] = max(abs(pct(m["residual"], ref["residual"])) for m in ms) if len(ms) > 1 else None
+        # Variants run with seed 1, so they are compared with the seed-1 reference; the yardstick is
+        # what a change of seed alone does to the same metric.
+        one, fill = ms[0], ms[0]["fill"]
+        ref = {"rate": one["rate"], "residual": one["residual"], "m": one["m"], "fill": fill, "dt": one["dt"],
+               "cpu": statistics.fmean(m["cpu"] for m in ms), "cross": cross, "seeds": len(ms)}
+        others = ms[1:]
+        ref["spread_l1"] = max(l1(m["m"], one["m"], fill) for m in others) if others else None
+        ref["spread_rate"] = max(abs(pct(m["rate"], one["rate"])) for m in others) if others else None
+        ref["spread_res"] = max(abs(pct(m["residual"], one["residual"])) for m in others) if others else None
         summary[fam] = ref
         for r, m in zip(rs, ms):
             rows.append(row_of(r, m, ref, fam))
@@ -510,8 +512,8 @@ def write_tables(rows, summary, results, header):
         w.writerow([k for k, _ in COLUMNS])
         for row in rows:
             w.writerow(["" if row.get(k) is None else row.get(k) for k, _ in COLUMNS])
-    lines = header + ["", "Reference (mean of the seeds) and seed spread (largest deviation of one seed from "
-                      "the mean):", "",
+    lines = header + ["", "Reference (seed 1; CPU: mean of the seeds) and seed spread (largest deviation of "
+                      "seed 2 or 3 from seed 1):", "",
                       "| family | seeds | dt auto [s] | rate [kg/s] | spread [%] | residual [% fill] | spread [%] | "
                       "L1 spread [% fill] | CPU [s] | seed 1 rate over the check window: polydem-post = ours [kg/s] |",
                       "|---|---|---|---|---|---|---|---|---|---|"]
@@ -548,7 +550,7 @@ MODE = None
 def main():
     global MODE
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true", help="the few-minute version (0.5 kg, sphere and ps3)")
+    ap.add_argument("--quick", action="store_true", help="the few-minute smoke check (0.2 kg, sphere and ps1)")
     ap.add_argument("--runs", default=None, help="run directories (default build/time_vs_error/<mode>)")
     ap.add_argument("--results", default=None,
                     help="table and picture (default build/time_vs_error/<mode>/results; the committed "
