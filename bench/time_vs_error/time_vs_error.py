@@ -101,6 +101,7 @@ VARIANTS = [
     ("dt x8", ALL, ["time.dt=8*auto", "time.allow_coarse_step=true"]),
     ("dt x16", ALL, ["time.dt=16*auto", "time.allow_coarse_step=true"]),
     ("dt x32", ALL, ["time.dt=32*auto", "time.allow_coarse_step=true"]),
+    ("dt x64", ALL, ["time.dt=64*auto", "time.allow_coarse_step=true"]),
     ("flow stop", ALL, ["stop.enabled=true", "stop.margin=0.3", "stop.idle_time=0.3"]),
     ("dt 1e-5 s", NONSPHERE, ["time.dt=1e-5", "time.allow_coarse_step=true"]),
     ("translational dt", NONSPHERE, ["time.dt=translational", "time.allow_coarse_step=true"]),
@@ -255,8 +256,9 @@ def execute(run, solver, mode):
     load = (load0 + os.getloadavg()[0]) / 2
     if rc == UNSTABLE:
         with open(run.dir + ".log") as log:
-            lines = [l for l in log.read().splitlines() if "error" in l.lower() or "unstable" in l.lower()]
-        run.status, run.note = "unstable", (lines[-1] if lines else "exit 3")[:300]
+            lines = [l for l in log.read().splitlines() if "simulation stopped" in l or "error" in l.lower()]
+        note = lines[-1].split("simulation stopped: ")[-1].split("; the contact")[0] if lines else "exit 3"
+        run.status, run.note = "unstable", note[:200]
         with open(os.path.join(run.dir, "unstable.txt"), "w") as f:
             f.write(" ".join(run.sets) + " " + solver.binary_hash + "\n" + run.note + "\n")
         return run
