@@ -23,6 +23,8 @@ from mass.csv):
             against polydem-post discharge's mass.csv rate for every seed-1 reference, over a window
             holding three frames);
   residual  m(end_time) as a fraction of the fill (a run that stopped early holds its last value);
+  bed KE    the kinetic energy per kg when the gate starts to open (run.json): a step too coarse
+            for the bed that the solver does not stop shows as a bed that has not come to rest;
 and their seed spread: the largest deviation of reference seed 2 or 3 from reference seed 1 in the
 same metric, i.e. what a change of seed alone does. A variant is "beyond spread" when a deviation is
 larger than that spread, and "ok" for a default when its rate and residual deviations are both within
@@ -339,7 +341,8 @@ def measure(run, mode):
     fill = run.rj["initial_mass_kg"]
     return {"grid": grid, "m": m, "fill": fill, "rate": fitted_rate(zip(grid, m), mode["rate_window"])[0],
             "residual": m[-1] / fill, "cpu": cpu_seconds(run.rj), "wall": run.rj["wall_seconds"],
-            "dt": run.rj["time_step_s"], "end": run.rj["stop"]["time_s"], "reason": run.rj["stop"]["reason"]}
+            "dt": run.rj["time_step_s"], "end": run.rj["stop"]["time_s"], "reason": run.rj["stop"]["reason"],
+            "ke_gate": run.rj["gate_opening"]["kinetic_energy_j_per_kg"]}
 
 
 def l1(a, b, fill):
@@ -458,7 +461,7 @@ def row_of(r, m, ref, fam):
          "l1": 100 * l1(m["m"], ref["m"], ref["fill"]), "rate": m["rate"], "rate_dev": pct(m["rate"], ref["rate"]),
          "residual": 100 * m["residual"], "res_dev": pct(m["residual"], ref["residual"]), "cpu": m["cpu"],
          "wall": m["wall"], "speedup": ref["cpu"] / m["cpu"], "load": r.load, "end": m["end"],
-         "reason": m["reason"], "overrides": "", "note": r.note}
+         "reason": m["reason"], "ke_gate": m["ke_gate"], "overrides": "", "note": r.note}
     if r.variant != "reference" and ref["seeds"] == 1:
         d["overrides"] = overrides_of(r, MODE)
         d["beyond"] = d["ok"] = "no spread (1 seed)"
@@ -480,13 +483,13 @@ def row_of(r, m, ref, fam):
 COLUMNS = [("family", "family"), ("variant", "variant"), ("seed", "seed"), ("status", "status"),
            ("dt", "dt [s]"), ("l1", "L1 [% fill]"), ("rate", "rate [kg/s]"), ("rate_dev", "rate dev [%]"),
            ("residual", "residual [% fill]"), ("res_dev", "residual dev [%]"), ("beyond", "beyond spread"),
-           ("ok", "ok"), ("cpu", "CPU [s]"), ("wall", "wall [s]"), ("speedup", "speed-up"),
+           ("ok", "ok"), ("ke_gate", "bed KE at the gate [J/kg]"), ("cpu", "CPU [s]"), ("wall", "wall [s]"), ("speedup", "speed-up"),
            ("load", "load"), ("end", "end [s]"), ("reason", "stop reason"), ("overrides", "overrides"),
            ("note", "note")]
 # The Markdown table: one section per family, the status folded into the figures.
 MD_COLUMNS = [c for c in COLUMNS if c[0] not in ("family", "status", "load", "reason", "note")]
 FORMATS = {"dt": ".4g", "l1": ".3f", "rate": ".3f", "rate_dev": "+.1f", "residual": ".2f", "res_dev": "+.1f",
-           "cpu": ".1f", "wall": ".0f", "speedup": ".2f", "load": ".1f", "end": ".3g"}
+           "ke_gate": ".2g", "cpu": ".1f", "wall": ".0f", "speedup": ".2f", "load": ".1f", "end": ".3g"}
 
 
 def cell(row, key):
@@ -602,11 +605,13 @@ def main():
                            stdout=subprocess.PIPE, text=True).stdout.strip()
     header = ["# Run time against error (%s mode)" % name, "",
               "Solver binary hash %s, built from the solver/ of commit %s%s. Scene: `%s` with `%s`; rate window %.2f-%.2f s; "
-              "L1 over %.2f-%.2f s. This call: %.0f s of wall time, load average %.1f at the start, %.1f at "
+              "L1 over %.2f-%.2f s. This call%s: %.0f s of wall time, load average %.1f at the start, %.1f at "
               "the end (1, 5, 15 min at the start: %s)." % (
                   solver.binary_hash, git, " (solver/ modified)" if dirty else "", mode["scene"],
                   " ".join(mode["sets"]), mode["rate_window"][0], sum(mode["rate_window"]),
-                  mode["gate_open_start"], mode["end_time"], time.time() - start, load0[0],
+                  mode["gate_open_start"], mode["end_time"],
+                  " (analysis of the runs on disk only; each run's load is in table.csv)" if args.analyse_only else "",
+                  time.time() - start, load0[0],
                   os.getloadavg()[0], ", ".join("%.1f" % x for x in load0))]
     print(write_tables(rows, summary, results, header))
     if not args.no_chart:
