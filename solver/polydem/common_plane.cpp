@@ -227,21 +227,35 @@ void for_each_edge_chunk(const PolyhedronView& v, const T& tied, Keep keep, F f)
   if (n > 0) f(std::span<const EdgeDir>(buf.data(), n));
 }
 
-// What every round of one query shares. rho: the radii of the spheres about the centres of mass inside A
-// and inside B, summed (the smallest face offset of each): since max_a(m) >= m . c_A + rho_A and
-// min_b(m) <= m . c_B - rho_B, g(m) <= m . (c_B - c_A) - rho, which rules out most candidates with one
-// dot product (those far from the centre line) before any support search.
+// What every round of one query shares. c_A, c_B and rho: the centres of balls inside A and inside B and
+// their radii summed (inner_ball): since max_a(m) >= m . c_A + rho_A and min_b(m) <= m . c_B - rho_B,
+// g(m) <= m . (c_B - c_A) - rho, which rules out most candidates with one dot product (those far from
+// the centre line) before any support search.
 struct Search {
   const PolyhedronView& a;
   const PolyhedronView& b;
-  double tie;  // m: ties, improvements, and the margin on the sphere bound
-  double rho;  // m
+  double tie;               // m: ties, improvements, and the margin on the sphere bound
+  Vec3 centre_a, centre_b;  // m
+  double rho;               // m
 };
 
-double inner_radius(const PolyhedronShape& s) {
+// The view's own ball, or the sphere about the centre of mass with the smallest face offset as radius.
+double inner_ball(const PolyhedronView& v, Vec3& centre) {
+  if (v.ball_radius >= 0.0) {
+    centre = v.ball_centre;
+    return v.ball_radius;
+  }
+  centre = v.position;
   double r = kInf;
-  for (const PolyhedronFace& f : s.faces()) r = std::min(r, f.offset);
+  for (const PolyhedronFace& f : v.shape->faces()) r = std::min(r, f.offset);
   return r;
+}
+
+Search make_search(const PolyhedronView& a, const PolyhedronView& b, double tie) {
+  Search s{a, b, tie, Vec3::Zero(), Vec3::Zero(), 0.0};
+  s.rho = inner_ball(a, s.centre_a);
+  s.rho += inner_ball(b, s.centre_b);
+  return s;
 }
 
 // One FCP round: test the candidate planes (a)-(d) built around the closest vertices for the current
@@ -261,7 +275,7 @@ State fcp_round(const Search& search, const State& cur, const Vec3& shift) {
   const Tied ta(a, in_a, cur.p);
   const Tied tb(b, in_b, cur.q);
   State best = cur;
-  const Vec3 centres = b.position + shift - a.position;
+  const Vec3 centres = search.centre_b + shift - search.centre_a;
   const double rho = search.rho - tie;
   double thr = best.gap + rho;  // a unit m can only win if m . centres > thr
   auto evaluate = [&](const Vec3& m, int p, int q, Feature f) {
@@ -518,7 +532,7 @@ bool valid_vertex(const PolyhedronView& v, int i) {
 CommonPlane fast_common_plane(const PolyhedronView& a, const PolyhedronView& b, const CommonPlaneSettings& s,
                               const CommonPlaneWarmStart* warm) {
   const double tol = s.tolerance * scale_of(a, b);
-  const Search search{a, b, tol, inner_radius(*a.shape) + inner_radius(*b.shape)};
+  const Search search = make_search(a, b, tol);
   State start;
   if (warm) {
     const Vec3 n0 = warm->normal.normalized();

@@ -46,11 +46,11 @@
 //   neighbour beats is the global extreme, so the climb ends where a scan would, after the few vertices
 //   between the old and the new extreme; it is abandoned as soon as the extremes seen so far bound the
 //   candidate's gap below the best one.
-// - Sphere bound: max_a(m) >= m . c_A + rho_A and min_b(m) <= m . c_B - rho_B (rho the radius of the sphere
-//   about the centre of mass inside the body, the smallest face offset), so g(m) <= m . (c_B - c_A) - rho_A
-//   - rho_B. One dot product rules out the candidates far from the centre line (most of them), and all
-//   candidates built on an edge (they are perpendicular to it) at once when the bound fails for every
-//   direction perpendicular to the edge.
+// - Sphere bound: max_a(m) >= m . c_A + rho_A and min_b(m) <= m . c_B - rho_B (rho the radius of a ball
+//   about c inside the body: the sphere about the centre of mass with the smallest face offset as radius,
+//   or the view's own ball), so g(m) <= m . (c_B - c_A) - rho_A - rho_B. One dot product rules out the
+//   candidates far from the centre line (most of them), and all candidates built on an edge (they are
+//   perpendicular to it) at once when the bound fails for every direction perpendicular to the edge.
 // - The tied ("closest") vertices are a flood fill from the extreme (that set is connected on a convex
 //   polyhedron); an edge or face shared by tied vertices is tested once.
 // - Warm start: warm_start() keeps the previous extreme vertices (climb starts) and the candidate the
@@ -82,6 +82,12 @@ struct PolyhedronView {
   Vec3 position = Vec3::Zero();      // m, centre of mass
   Mat3 rotation = Mat3::Identity();  // body frame -> world
   std::span<const Vec3> vertices;    // m, world
+  // A ball inside the body for FCP's sphere bound (below), when the caller knows a better one than the
+  // inscribed sphere about the centre of mass (a wall prism: a ball under the body it meets, not at the
+  // far-away centre of a large thin prism). A negative radius: the inscribed sphere about `position`.
+  // Only which candidates are skipped depends on it, never the plane found.
+  Vec3 ball_centre = Vec3::Zero();  // m, world
+  double ball_radius = -1.0;        // m
   Vec3 face_normal(int f) const { return rotation * shape->faces()[f].normal; }
 };
 

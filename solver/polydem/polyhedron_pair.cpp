@@ -17,6 +17,7 @@ struct Scratch {
   ContactPointScratch points_scratch;
   std::vector<ContactPoint> points;
   std::vector<PatchPoint> patch;
+  std::vector<WorldFace> faces_a, faces_b;
   PointSprings fresh;
 };
 
@@ -108,9 +109,11 @@ void assemble(ContactAssembler<Law>& contact, const World& w, std::size_t a, std
   // point count.
   const double tolerance = settings.points.inside_tolerance * reach;
   scratch.patch.clear();
+  world_faces(va, plane.normal, scratch.faces_a);
+  world_faces(vb, plane.normal, scratch.faces_b);
   double total = 0.0;
   for (const ContactPoint& pt : points) {
-    const double weight = overlap_along_normal(va, vb, pt.position, plane.normal, tolerance);
+    const double weight = overlap_along_normal(scratch.faces_a, scratch.faces_b, pt.position, tolerance);
     scratch.patch.push_back(PatchPoint{pt.position, weight, point_key(pt)});
     total += weight;
   }

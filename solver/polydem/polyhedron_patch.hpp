@@ -22,9 +22,20 @@
 
 namespace polydem {
 
-// Length of the line p + s n (n unit) that lies inside both bodies (m), 0 if it misses either; faces are
-// widened by `tolerance` (m) so points on an edge of both, as in Fig. 5, count.
-double overlap_along_normal(const PolyhedronView& a, const PolyhedronView& b, const Vec3& p, const Vec3& n,
+// One face of a body in world space, with its rate along the contact normal n: what the weights of all
+// points of one contact share, computed once per contact (world_faces) rather than once per point.
+struct WorldFace {
+  Vec3 normal;         // outward unit normal, world
+  const Vec3* vertex;  // a world vertex of the face
+  double rate;         // normal . n
+};
+
+// Replaces `out` with the faces of `body` for contact normal n.
+void world_faces(const PolyhedronView& body, const Vec3& n, std::vector<WorldFace>& out);
+
+// Length of the line p + s n (n unit, the n of world_faces) that lies inside both bodies (m), 0 if it
+// misses either; faces are widened by `tolerance` (m) so points on an edge of both, as in Fig. 5, count.
+double overlap_along_normal(const std::vector<WorldFace>& a, const std::vector<WorldFace>& b, const Vec3& p,
                             double tolerance);
 
 // The key of a contact point's spring: which features made it (contact_points.hpp), plus `salt` (a wall

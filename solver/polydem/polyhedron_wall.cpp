@@ -35,6 +35,7 @@ struct Scratch {
   std::vector<ContactPoint> found, points;
   std::vector<TriangleContact> contacts;
   std::vector<PatchPoint> group;
+  std::vector<WorldFace> body_faces, prism_faces;
   std::vector<PointSpring> fresh, old;
   std::vector<WallPlane> old_planes;
   std::vector<int> seen_vertices;
@@ -74,11 +75,37 @@ struct WallCounts {
   std::int64_t candidates = 0, queries = 0, touching = 0, points = 0;
 };
 
-// Phase 1: the body against each wall triangle in reach, one plane search per prism, warm-started from the
-// body's history; the touching ones go to scratch.contacts (their points to scratch.points, their prism
-// vertices to scratch.vertex_pool). The body's prism planes are replaced by this step's.
-void triangle_contacts(World& w, const StepContext& ctx, std::size_t i, const PolyhedronView& body,
-                       Scratch& scratch, WallCounts& counts) {
+// Whether a body of bounding radius `radius` centred at x can touch the prism's triangle: in front of
+// the triangle's plane the prism's nearest point to the centre is on the triangle itself.
+bool in_reach(const WallPrism& prism, const Vec3& offset, const Vec3& x, double radius) {
+  const double height = prism.normal.dot(x - prism.triangle[0] - offset);
+  if (height >= radius) return false;  // the body cannot reach the triangle's plane
+  if (height < 0.0) return true;
+  const Vec3 local = x - offset;
+  return (closest_point_on_triangle(local, prism.triangle[0], prism.triangle[1], prism.triangle[2]).point -
+          local)
+             .squaredNorm() < radius * radius;
+}
+
+// The first of body i's wall triangles that it can touch (into NeighbourLists::wall_refs), or the end of
+// its list when it can touch none.
+std::uint32_t first_in_reach(const World& w, const StepContext& ctx, std::size_t i) {
+  const NeighbourLists& lists = ctx.lists;
+  std::uint32_t k = lists.wall_offset[i];
+  for (; k < lists.wall_offset[i + 1]; ++k) {
+    const WallTriangleRef ref = lists.wall_refs[k];
+    if (in_reach(ctx.prisms[ref.wall][ref.triangle], w.wall_offset[ref.wall], w.position[i], w.radius[i]))
+      break;
+  }
+  return k;
+}
+
+// Phase 1: the body against each wall triangle in reach from its list entry `first` on (the first in
+// reach), one plane search per prism, warm-started from the body's history; the touching ones go to
+// scratch.contacts (their points to scratch.points, their prism vertices to scratch.vertex_pool). The
+// body's prism planes are replaced by this step's.
+void triangle_contacts(World& w, const StepContext& ctx, std::size_t i, std::uint32_t first,
+                       const PolyhedronView& body, Scratch& scratch, WallCounts& counts) {
   const NeighbourLists& lists = ctx.lists;
   const PolyhedronContact& settings = ctx.scene.polyhedron_contact;
   std::vector<WallPlane>& planes = w.contacts.wall[i].planes;
@@ -89,23 +116,19 @@ void triangle_contacts(World& w, const StepContext& ctx, std::size_t i, const Po
   scratch.contacts.clear();
   scratch.points.clear();
   scratch.vertex_pool.clear();
-  for (std::uint32_t k = lists.wall_offset[i]; k < lists.wall_offset[i + 1]; ++k) {
+  for (std::uint32_t k = first; k < lists.wall_offset[i + 1]; ++k) {
     const WallTriangleRef ref = lists.wall_refs[k];
     const WallPrism& prism = ctx.prisms[ref.wall][ref.triangle];
     const Vec3& offset = w.wall_offset[ref.wall];
-    const double height = prism.normal.dot(x - prism.triangle[0] - offset);
-    if (height >= radius) continue;  // the body cannot reach the triangle's plane
-    // In front of the plane, the prism's nearest point to the centre is on the triangle itself.
-    if (height >= 0.0) {
-      const Vec3 local = x - offset;
-      const Vec3& p0 = prism.triangle[0];
-      if ((closest_point_on_triangle(local, p0, prism.triangle[1], prism.triangle[2]).point - local)
-              .squaredNorm() >= radius * radius)
-        continue;
-    }
+    if (k != first && !in_reach(prism, offset, x, radius)) continue;
     const int pool = static_cast<int>(scratch.vertex_pool.size());
     for (const Vec3& v : prism.rest_vertices) scratch.vertex_pool.push_back(v + offset);
-    const PolyhedronView wall_view = prism_view(prism, offset, scratch.vertex_pool.data() + pool);
+    PolyhedronView wall_view = prism_view(prism, offset, scratch.vertex_pool.data() + pool);
+    // The plane search's sphere bound from a ball under the body (wall_prism.hpp); only its speed
+    // depends on it.
+    Vec3 ball;
+    const double ball_radius = ball_under(prism, offset, x, ball);
+    if (ball_radius > 0.0) wall_view.ball_centre = ball, wall_view.ball_radius = ball_radius;
     // Warm start from the last plane, or, for a new contact, from the triangle's normal: the centroid line
     // of a body and a large wall prism says nothing about the contact.
     const std::uint64_t key = plane_key(ref.wall, ref.triangle);
@@ -158,6 +181,7 @@ const TriangleContact& facet_patch(const World& w, const StepContext& ctx, std::
   const Vec3 normal = deepest->normal;
   scratch.group.clear();
   scratch.seen_vertices.clear();
+  if (!own_vertices) world_faces(body, normal, scratch.body_faces);
   for (std::size_t o = c; o < contacts.size(); ++o) {
     const TriangleContact& tc = contacts[o];
     if (tc.wall != deepest->wall || tc.facet != deepest->facet) continue;
@@ -172,6 +196,7 @@ const TriangleContact& facet_patch(const World& w, const StepContext& ctx, std::
       find_contact_points(body, wall_view, plane, settings.points, scratch.points_scratch, scratch.found);
       found = std::span<const ContactPoint>(scratch.found.data(), scratch.found.size());
     }
+    if (!own_vertices) world_faces(wall_view, normal, scratch.prism_faces);
     for (const ContactPoint& pt : found) {
       if (own_vertices) {
         if (pt.source != ContactPointSource::kVertexOfA) continue;
@@ -186,9 +211,9 @@ const TriangleContact& facet_patch(const World& w, const StepContext& ctx, std::
       if (pt.source == ContactPointSource::kEdgeCrossing && tc.prism->interior_edge[pt.feature_b]) continue;
       // A body vertex over the shared edge of two triangles is found by both: once.
       if (has_near(scratch.group, pt.position, tol)) continue;
-      scratch.group.push_back(PatchPoint{pt.position,
-                                         overlap_along_normal(body, wall_view, pt.position, normal, tol),
-                                         point_key(pt, tc.prism->key_salt)});
+      scratch.group.push_back(PatchPoint{
+          pt.position, overlap_along_normal(scratch.body_faces, scratch.prism_faces, pt.position, tol),
+          point_key(pt, tc.prism->key_salt)});
     }
   }
   if (scratch.group.empty()) {
@@ -217,13 +242,18 @@ struct PolyhedronWall {
       WallCounts counts;
       for (std::size_t i = begin; i < end; ++i) {
         if (wall_kind(w.kind[i]) != PairKind::kPolyhedronWall) continue;
-        WallHistory& history = w.contacts.wall[i];
         out.slots[i] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
-        if (ctx.lists.wall_offset[i] == ctx.lists.wall_offset[i + 1] && history.springs.empty() &&
-            history.planes.empty())
+        // A body with no triangle in reach has no wall contact and keeps no wall history: nothing else
+        // to do (no view, no scratch, no assembler).
+        const std::uint32_t first = first_in_reach(w, ctx, i);
+        WallHistory& history = w.contacts.wall[i];
+        if (first == ctx.lists.wall_offset[i + 1]) {
+          if (!history.planes.empty()) history.planes.clear();
+          if (!history.springs.empty()) history.springs.clear();
           continue;
+        }
         const PolyhedronView body = polyhedron_view(w, ctx.scene.templates[w.template_index[i]], i);
-        triangle_contacts(w, ctx, i, body, scratch, counts);
+        triangle_contacts(w, ctx, i, first, body, scratch, counts);
 
         // Phase 3: one group per facet, in the order the facets first appear; the body is A, the wall B.
         scratch.old.assign(history.springs.begin(), history.springs.end());

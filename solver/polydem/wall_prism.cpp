@@ -1,5 +1,6 @@
 #include "polydem/wall_prism.hpp"
 
+#include <algorithm>
 #include <limits>
 #include <string>
 
@@ -36,6 +37,8 @@ WallPrism make_prism(const Wall& wall, std::size_t wall_index, std::size_t t, do
   prism.centroid = s.input_centroid();
   prism.normal = n;
   prism.triangle = {v[0], v[1], v[2]};
+  for (int k = 0; k < 3; ++k) prism.edge_inward[k] = n.cross(v[(k + 1) % 3] - v[k]).normalized();
+  prism.depth = depth;
   prism.facet = wall.facet[t];
   prism.key_salt = (static_cast<std::uint64_t>(wall_index) << 18) | t;
   // Which input vertex each shape vertex is (all six survive: each has three faces).
@@ -64,6 +67,17 @@ WallPrism make_prism(const Wall& wall, std::size_t wall_index, std::size_t t, do
 }
 
 }  // namespace
+
+double ball_under(const WallPrism& prism, const Vec3& offset, const Vec3& x, Vec3& centre) {
+  const Vec3 local = x - offset;
+  const double half = 0.5 * prism.depth;
+  const Vec3 c = local - (prism.normal.dot(local - prism.triangle[0]) + half) * prism.normal;
+  double r = half;
+  for (int k = 0; k < 3; ++k) r = std::min(r, prism.edge_inward[k].dot(c - prism.triangle[k]));
+  centre = c + offset;
+  // A hair smaller than the room there, so that rounding cannot put the ball outside the prism.
+  return r - 1e-9 * half;
+}
 
 WallPrisms build_wall_prisms(const std::vector<Wall>& walls, double depth) {
   WallPrisms prisms(walls.size());
