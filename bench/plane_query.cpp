@@ -345,8 +345,8 @@ Row time_rows(const std::string& method, const std::string& shape, std::vector<s
   return r;
 }
 
-// Row keys for --methods: cundall-new, cundall-warm, fcp-new, fcp-warm, fcp-warm-ng, points1,
-// points2, contact.
+// Row keys for --methods: cundall-new, cundall-warm, cundall-curve, fcp-new, fcp-warm, fcp-warm-ng,
+// points1, points2, contact.
 void run_set(const std::string& label, std::vector<std::unique_ptr<Pair>>& pairs, int reps, double overhead,
              const std::string& methods, std::vector<Row>& rows) {
   if (pairs.empty()) return;
@@ -371,6 +371,17 @@ void run_set(const std::string& label, std::vector<std::unique_ptr<Pair>>& pairs
   if (want("cundall-warm"))
     rows.push_back(
         time_rows("Cundall warm", label, pairs, reps, overhead, plane_query(cundall, Start::kWarm)));
+  // Cundall's cost-accuracy curve: the warm search with ever smaller stopping angles (the start angle
+  // of a warm search is the stopping angle, so both shrink), to read FCP against Cundall at equal accuracy.
+  if (want("cundall-curve")) {
+    for (const double degrees : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7}) {
+      CommonPlaneSettings tight = cundall;
+      tight.cundall_min_angle = degrees * kPi / 180.0;
+      char name[32];
+      std::snprintf(name, sizeof name, "Cundall warm %.0e deg", degrees);
+      rows.push_back(time_rows(name, label, pairs, reps, overhead, plane_query(tight, Start::kWarm)));
+    }
+  }
   if (want("fcp-new"))
     rows.push_back(time_rows("FCP new", label, pairs, reps, overhead, plane_query(fcp, Start::kNew)));
   if (want("fcp-warm-ng"))
@@ -406,7 +417,7 @@ void run_set(const std::string& label, std::vector<std::unique_ptr<Pair>>& pairs
 }
 
 void print_rows(const std::vector<Row>& rows) {
-  std::printf("%-14s %-6s %6s %10s %10s %10s %8s %14s %9s\n", "method", "shape", "pairs", "median ns",
+  std::printf("%-22s %-6s %6s %10s %10s %10s %8s %14s %9s\n", "method", "shape", "pairs", "median ns",
               "mean ns", "sweep ns", "iter", "max|err|/(rA+rB)", "speed-up");
   double ref = 0.0;
   for (const Row& r : rows) {
@@ -416,7 +427,7 @@ void print_rows(const std::vector<Row>& rows) {
       std::snprintf(err, sizeof err, "%14s", "-");
     else
       std::snprintf(err, sizeof err, "%14.2e", r.max_err);
-    std::printf("%-14s %-6s %6d %10.1f %10.1f %10.1f %8.2f %s %9.1f\n", r.method.c_str(), r.shape.c_str(),
+    std::printf("%-22s %-6s %6d %10.1f %10.1f %10.1f %8.2f %s %9.1f\n", r.method.c_str(), r.shape.c_str(),
                 r.pairs, r.median_ns, r.mean_ns, r.sweep_ns, r.iterations, err, ref / r.median_ns);
   }
 }
@@ -449,9 +460,8 @@ int main(int argc, char** argv) {
       "among cube, ps2, ps1)")("max-gap", po::value<double>()->default_value(0.0),
                                "frame pairs: keep those with exact gap <= this * (r_A + r_B)")(
       "methods", po::value<std::string>()->default_value("all"),
-      "rows to time: all, or a list of cundall-new, cundall-warm, fcp-new, fcp-warm, fcp-warm-ng, "
-      "points1, "
-      "points2, contact")(
+      "rows to time: all, or a list of cundall-new, cundall-warm, cundall-curve (warm Cundall stopping "
+      "at 1e-3 ... 1e-7 deg), fcp-new, fcp-warm, fcp-warm-ng, points1, points2, contact")(
       "write-frame", po::value<std::string>(),
       "write the first shape's synthetic pairs as a frame (reader self-check: then pass it to --frame)");
   po::variables_map vm;
