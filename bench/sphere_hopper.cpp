@@ -86,6 +86,14 @@ int main(int argc, char** argv) {
       pair_evaluations > 0 ? 1e9 * p.sphere_sphere / pair_evaluations : 0.0, sub_contacts / body_steps,
       sub_contacts > 0 ? 1e9 * p.multi_sphere / sub_contacts : 0.0,
       static_cast<unsigned long long>(solver.state_hash()));
+  const polydem::ContactWork& cw = solver.work(polydem::PairKind::kCluster);
+  if (cw.candidates > 0)
+    std::printf(
+        "clusters pairs_past_bounding_per_body_step=%.3f sub_pair_tests_per_body_step=%.3f "
+        "touching_pairs_per_body_step=%.3f points_per_touching_pair=%.2f ns_per_sub_pair_test=%.1f\n",
+        cw.candidates / body_steps, cw.plane_queries / body_steps, cw.touching / body_steps,
+        cw.touching > 0 ? static_cast<double>(cw.contact_points) / cw.touching : 0.0,
+        cw.plane_queries > 0 ? 1e9 * p.multi_sphere / cw.plane_queries : 0.0);
   const polydem::PolyhedronWork& pw = solver.polyhedron_pair_work();
   const polydem::PolyhedronWork& ww = solver.polyhedron_wall_work();
   if (pw.plane_queries + ww.plane_queries > 0) {

@@ -62,24 +62,40 @@ bool BroadPhase::needs_rebuild(const World& world) const {
   for (std::size_t i = 0; i < n; ++i) {
     const double moved_sq = (world.position[i] - reference_position_[i]).squaredNorm();
     if (moved_sq > limit_sq) return true;
-    if (!world.rotates[i]) continue;
-    // A rotating body's contact spheres move by up to the chord 2 R sin(theta/2) more, and for unit
-    // quaternions of the same hemisphere 2 sin(theta/2) <= 2 |q - q0|: a bound without trigonometry.
-    const Quat& q = world.orientation[i];
-    const Quat& q0 = reference_orientation_[i];
-    const double sign = q.dot(q0) < 0.0 ? -1.0 : 1.0;
-    const double dq = (q.coeffs() - sign * q0.coeffs()).norm();
-    if (std::sqrt(moved_sq) + 2.0 * world.radius[i] * dq > limit) return true;
+    if (world.rotates[i] && std::sqrt(moved_sq) + turn_bound(world, i) > limit) return true;
   }
   return false;
 }
 
-void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls, const Parallelism& parallel) {
+// A rotating body's contact spheres move by up to the chord 2 R sin(theta/2) more than its centre, and
+// for unit quaternions of the same hemisphere 2 sin(theta/2) <= 2 |q - q0|: a bound without trigonometry.
+double BroadPhase::turn_bound(const World& world, std::size_t i) const {
+  const Quat& q = world.orientation[i];
+  const Quat& q0 = reference_orientation_[i];
+  const double sign = q.dot(q0) < 0.0 ? -1.0 : 1.0;
+  const double dq = (q.coeffs() - sign * q0.coeffs()).norm();
+  return 2.0 * world.radius[i] * dq;
+}
+
+void BroadPhase::update_motion(const World& world, const Parallelism& parallel) {
+  if (world.contacts.cluster.size() == 0) return;
+  lists_.moved.resize(world.body_count());
+  parallel.parallel_for(world.body_count(), 512, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const double shift = (world.position[i] - reference_position_[i]).norm();
+      lists_.moved[i] = world.rotates[i] ? shift + turn_bound(world, i) : shift;
+    }
+  });
+}
+
+void BroadPhase::rebuild(World& world, const std::vector<Wall>& walls,
+                         const std::vector<ShapeTemplate>& templates, const Parallelism& parallel) {
   bin_bodies(world);
   PairCandidates by_kind = candidate_pairs(world, parallel);
   world.contacts.merge(std::move(by_kind));
   file_pair_slots(world);
   find_wall_triangles(world, walls, parallel);
+  find_cluster_element_pairs(world, templates, parallel);
   reference_position_ = world.position;
   reference_orientation_ = world.orientation;
   reference_wall_offset_ = world.wall_offset;
@@ -208,6 +224,59 @@ void BroadPhase::find_wall_triangles(const World& world, const std::vector<Wall>
     }
   };
   collect_per_body(world.body_count(), parallel, lists_.wall_offset, lists_.wall_refs, for_each_triangle);
+}
+
+// The sub-sphere pairs of every cluster pair within reach, in increasing (ka, kb). Each contact sphere
+// is first held against the other body's bounding sphere grown by the skin. Both tests are the
+// necessary condition of a touch before the next rebuild (each sphere moves by at most half the skin),
+// so the kernel's exact test sees every pair that can touch, in the order it always visited them.
+void BroadPhase::find_cluster_element_pairs(const World& world, const std::vector<ShapeTemplate>& templates,
+                                            const Parallelism& parallel) {
+  const PairList<PointSprings>& pairs = world.contacts.cluster;
+  const double skin = skin_;
+  auto centers_of = [&](std::uint32_t i) {
+    return world.kind[i] == ShapeKind::kCluster ? &world.element_position[world.element_begin[i]]
+                                                : &world.position[i];
+  };
+  struct ElementPair {
+    std::uint32_t key;
+    float gap;
+  };
+  auto for_each_element_pair = [&](std::size_t p, auto&& emit) {
+    const std::uint32_t a = pairs.a[p], b = pairs.b[p];
+    const Vec3* ca = centers_of(a);
+    const Vec3* cb = centers_of(b);
+    const std::vector<double>& ra = templates[world.template_index[a]].sphere_radii;
+    const std::vector<double>& rb = templates[world.template_index[b]].sphere_radii;
+    thread_local std::vector<std::uint16_t> near_a;
+    near_a.clear();
+    for (std::size_t kb = 0; kb < rb.size(); ++kb) {
+      const double reach = rb[kb] + world.radius[a] + skin;
+      if ((cb[kb] - world.position[a]).squaredNorm() < reach * reach)
+        near_a.push_back(static_cast<std::uint16_t>(kb));
+    }
+    for (std::size_t ka = 0; ka < ra.size(); ++ka) {
+      const double to_b = ra[ka] + world.radius[b] + skin;
+      if ((ca[ka] - world.position[b]).squaredNorm() >= to_b * to_b) continue;
+      for (const std::uint16_t kb : near_a) {
+        const double touch = ra[ka] + rb[kb], reach = touch + skin;
+        const double dist_sq = (cb[kb] - ca[ka]).squaredNorm();
+        if (dist_sq >= reach * reach) continue;
+        // Rounded down, and by a relative 1e-6 more, so that the kernel's skip is never wrong by rounding.
+        const double gap = (std::sqrt(dist_sq) - touch) - 1e-6 * reach;
+        float low = static_cast<float>(gap);
+        if (static_cast<double>(low) > gap)
+          low = std::nextafter(low, -std::numeric_limits<float>::infinity());
+        emit(ElementPair{static_cast<std::uint32_t>(ka << 16 | kb), low});
+      }
+    }
+  };
+  std::vector<ElementPair> found;
+  collect_per_body(pairs.size(), parallel, lists_.cluster_offset, found, for_each_element_pair);
+  lists_.cluster_element_pairs.resize(found.size());
+  lists_.cluster_element_gap.resize(found.size());
+  for (std::size_t e = 0; e < found.size(); ++e)
+    lists_.cluster_element_pairs[e] = found[e].key, lists_.cluster_element_gap[e] = found[e].gap;
 }
 
 }  // namespace polydem

@@ -1,7 +1,10 @@
 // Broad phase: a uniform cell grid turned into Verlet lists. Every pair of bodies whose bounding spheres
 // are closer than the skin, and every wall triangle within a sphere's radius plus the skin, becomes a
-// candidate. The lists stay valid until some body (or moving wall) has moved more than half the skin,
-// so most steps skip the grid entirely.
+// candidate; so does, within a candidate pair with a cluster, every pair of contact spheres closer than
+// the skin (a cluster kernel then tests only those, not all 30 x 30 sub-sphere pairs of two CLS1 at every
+// step: the contact spheres of a rotating body move by at most the bound needs_rebuild checks). The
+// lists stay valid until some body (or moving wall) has moved more than half the skin, so most steps skip
+// the grid entirely.
 //
 // Rebuild order is deterministic: pairs are emitted sorted by (a, b) whatever the thread count and sorted
 // into one list per pair kind (pair_kind.hpp); the contact store carries the history of pairs that
@@ -29,6 +32,17 @@ struct NeighbourLists {
   // Per body, the wall triangles within reach.
   std::vector<std::uint32_t> wall_offset;
   std::vector<WallTriangleRef> wall_refs;
+  // Per pair of the contact store's cluster list, its sub-sphere pairs within reach (contact sphere ka of
+  // a and kb of b closer than r_ka + r_kb + skin), as ka << 16 | kb in increasing order:
+  // cluster_element_pairs[cluster_offset[p] .. cluster_offset[p + 1]).
+  std::vector<std::uint32_t> cluster_offset;
+  std::vector<std::uint32_t> cluster_element_pairs;
+  // The gap between the two contact spheres of each such pair at the rebuild (m, rounded down), and per
+  // body a bound on how far any of its contact spheres has moved since (m, refreshed every step when
+  // there are cluster pairs): a sub-sphere pair cannot touch while its gap exceeds the sum of its two
+  // bodies' bounds, so in a bed most of the list is passed over without a distance test.
+  std::vector<float> cluster_element_gap;
+  std::vector<double> moved;
 };
 
 class BroadPhase {
@@ -36,17 +50,23 @@ class BroadPhase {
   BroadPhase(const Scene& scene);
   // True when the lists may miss a contact: a body or a wall moved more than half the skin.
   bool needs_rebuild(const World& world) const;
-  void rebuild(World& world, const std::vector<Wall>& walls, const Parallelism& parallel);
+  void rebuild(World& world, const std::vector<Wall>& walls, const std::vector<ShapeTemplate>& templates,
+               const Parallelism& parallel);
   const NeighbourLists& lists() const { return lists_; }
+  // Refreshes NeighbourLists::moved (after rebuild or not, every step before the narrow phases).
+  void update_motion(const World& world, const Parallelism& parallel);
   // Forces a rebuild at the next step, e.g. after bodies were removed and the arrays compacted.
   void invalidate() { valid_ = false; }
 
  private:
+  double turn_bound(const World& world, std::size_t i) const;
   // The phases of rebuild.
   void bin_bodies(const World& world);
   PairCandidates candidate_pairs(const World& world, const Parallelism& parallel);
   void file_pair_slots(const World& world);
   void find_wall_triangles(const World& world, const std::vector<Wall>& walls, const Parallelism& parallel);
+  void find_cluster_element_pairs(const World& world, const std::vector<ShapeTemplate>& templates,
+                                  const Parallelism& parallel);
 
   double skin_;
   double wall_prism_depth_;

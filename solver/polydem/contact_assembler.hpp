@@ -66,6 +66,20 @@ struct KeyedSprings {
   void store(std::uint64_t key, const Vec3& s) const { fresh->push_back(PointSpring{key, s}); }
 };
 
+// ... or, when a kernel visits its points in increasing key order every step (the cluster kernel), looked
+// up by a cursor that only moves forward through last step's list, which was written in that order: one
+// comparison per point instead of a scan of the list. Finds what find_spring finds (keys are unique).
+struct OrderedSprings {
+  mutable const PointSpring* old;  // the cursor
+  const PointSpring* old_end;
+  PointSprings* fresh;
+  Vec3 load(std::uint64_t key) const {
+    while (old != old_end && old->key < key) ++old;
+    return old != old_end && old->key == key ? old->spring : Vec3::Zero();
+  }
+  void store(std::uint64_t key, const Vec3& s) const { fresh->push_back(PointSpring{key, s}); }
+};
+
 template <class Law>
 class ContactAssembler {
  public:

@@ -1,6 +1,7 @@
 #include "polydem/multi_sphere.hpp"
 
 #include <algorithm>
+#include <atomic>
 
 #include "polydem/contact_assembler.hpp"
 #include "polydem/sphere_contact.hpp"
@@ -28,17 +29,6 @@ BodyElements elements_of(const World& w, const std::vector<ShapeTemplate>& templ
           t.sphere_radii.size()};
 }
 
-// Indices of the contact spheres of `e` that reach into the bounding sphere of the other body.
-void prune(const BodyElements& e, const Vec3& other_center, double other_radius,
-           std::vector<std::uint16_t>& out) {
-  out.clear();
-  for (std::size_t k = 0; k < e.count; ++k) {
-    const double reach = e.shape->sphere_radii[k] + other_radius;
-    if ((e.centers[k] - other_center).squaredNorm() < reach * reach)
-      out.push_back(static_cast<std::uint16_t>(k));
-  }
-}
-
 // Lever of contact sphere k from its body's centre of mass to the contact, given the lever from the
 // sphere's centre: a sphere at the centre of mass adds nothing (not even a zero), so a single-sphere
 // cluster matches a sphere bit for bit.
@@ -50,14 +40,23 @@ struct ClusterPair {
   template <class Law>
   static void collide(World& w, const StepContext& ctx, KernelOutput& out) {
     PairList<PointSprings>& pairs = w.contacts.cluster;
+    if (pairs.size() == 0) return;
     const std::vector<ShapeTemplate>& templates = ctx.scene.templates;
     const ContactTable<Law>& table = ctx.tables.get<Law>();
     const GroupRule rule =
         ctx.scene.multi_contact == MultiContact::kMean ? GroupRule::kMean : GroupRule::kSum;
     const double max_fraction = out.guard.max_fraction();
+    const std::uint32_t* offset = ctx.lists.cluster_offset.data();
+    const std::uint32_t* element_pairs = ctx.lists.cluster_element_pairs.data();
+    const float* element_gap = ctx.lists.cluster_element_gap.data();
+    const double* moved = ctx.lists.moved.data();
+    std::atomic<std::int64_t> candidates{0}, tests{0}, touching{0}, point_count{0};
     ctx.parallel.parallel_for(pairs.size(), 64, [&](std::size_t begin, std::size_t end) {
-      thread_local std::vector<std::uint16_t> cand_a, cand_b;
-      thread_local PointSprings fresh;
+      thread_local PointSprings fresh_of_thread;
+      thread_local std::vector<std::uint32_t> open_of_thread;
+      PointSprings& fresh = fresh_of_thread;
+      std::vector<std::uint32_t>& open = open_of_thread;
+      std::int64_t range_candidates = 0, range_tests = 0, range_touching = 0, range_points = 0;
       for (std::size_t p = begin; p < end; ++p) {
         const std::uint32_t a = pairs.a[p], b = pairs.b[p];
         // Bounding spheres first: most candidate pairs do not touch.
@@ -67,38 +66,56 @@ struct ClusterPair {
           write_apart(out.slots, p);
           continue;
         }
+        ++range_candidates;
         const BodyElements ea = elements_of(w, templates, a);
         const BodyElements eb = elements_of(w, templates, b);
-        prune(ea, eb.position, w.radius[b], cand_a);
-        prune(eb, ea.position, w.radius[a], cand_b);
-        // The previous springs are read from the pair's list; the new ones collect in a scratch list that
-        // replaces it at the end (assign keeps the capacity).
-        const PointSprings& old = pairs.history[p];
+        const double* radii_a = ea.shape->sphere_radii.data();
+        const double* radii_b = eb.shape->sphere_radii.data();
+        // Last step's springs were stored in the order the points are visited here (increasing key), so
+        // one forward cursor finds them; the new ones collect in the scratch list, swapped in at the end.
+        PointSprings& history = pairs.history[p];
         fresh.clear();
-        const KeyedSprings springs{old.data(), old.size(), &fresh};
+        const OrderedSprings springs{history.data(), history.data() + history.size(), &fresh};
         ContactAssembler<Law> contact(table.between(w.template_index[a], w.template_index[b]), ctx.dt);
         contact.begin_group(rule);
-        for (const std::uint16_t ka : cand_a) {
-          const double ra = ea.shape->sphere_radii[ka];
-          for (const std::uint16_t kb : cand_b) {
-            const double rb = eb.shape->sphere_radii[kb];
-            ForcePoint point;
-            if (!sphere_touch(ea.centers[ka], ra, eb.centers[kb], rb, point)) continue;
-            if (point.overlap > max_fraction * std::min(ra, rb)) out.guard.report(p);
-            // Moments about the master bodies' centres of mass (eq. 4).
-            point.lever_a = body_lever(ea, ka, point.lever_a);
-            point.lever_b = body_lever(eb, kb, point.lever_b);
-            point.relative_velocity =
-                relative_velocity(ea.velocity, ea.omega, point.lever_a, eb.velocity, eb.omega, point.lever_b);
-            point.key = (static_cast<std::uint64_t>(ka) << 16) | kb;
-            contact.add(point, springs);
-          }
+        // Only the sub-sphere pairs the broad phase found within reach (increasing key ka << 16 | kb),
+        // and of those only the ones whose gap at the rebuild the two bodies' motion since may have closed:
+        // gathered first in a tight loop without branches, then tested exactly.
+        const float closed = static_cast<float>((moved[a] + moved[b]) * (1.0 + 1e-6)) * (1.0f + 1e-6f);
+        const std::uint32_t first = offset[p], count = offset[p + 1] - first;
+        if (open.size() < count) open.resize(count);
+        std::uint32_t open_count = 0;
+        for (std::uint32_t e = 0; e < count; ++e) {
+          open[open_count] = first + e;
+          open_count += element_gap[first + e] <= closed ? 1 : 0;
+        }
+        range_tests += open_count;
+        for (std::uint32_t o = 0; o < open_count; ++o) {
+          const std::uint32_t e = open[o];
+          const std::uint32_t ka = element_pairs[e] >> 16, kb = element_pairs[e] & 0xffffu;
+          const double ra = radii_a[ka], rb = radii_b[kb];
+          ForcePoint point;
+          if (!sphere_touch(ea.centers[ka], ra, eb.centers[kb], rb, point)) continue;
+          if (point.overlap > max_fraction * std::min(ra, rb)) out.guard.report(p);
+          // Moments about the master bodies' centres of mass (eq. 4).
+          point.lever_a = body_lever(ea, ka, point.lever_a);
+          point.lever_b = body_lever(eb, kb, point.lever_b);
+          point.relative_velocity =
+              relative_velocity(ea.velocity, ea.omega, point.lever_a, eb.velocity, eb.omega, point.lever_b);
+          point.key = element_pairs[e];
+          contact.add(point, springs);
         }
         contact.end_group();
-        pairs.history[p].assign(fresh.begin(), fresh.end());
+        range_touching += contact.points() > 0 ? 1 : 0;
+        range_points += contact.points();
+        history.swap(fresh);
         contact.write_pair(out.slots, p);
       }
+      candidates += range_candidates, tests += range_tests, touching += range_touching,
+          point_count += range_points;
     });
+    out.work.candidates += candidates, out.work.plane_queries += tests, out.work.touching += touching,
+        out.work.contact_points += point_count;
   }
 };
 

@@ -34,10 +34,11 @@ struct BodyContribution {
 };
 
 // Work counters of a kernel, summed over a run (for the profile and the benchmarks); the polyhedron
-// kernels fill them.
+// kernels and the cluster kernel fill them.
 struct ContactWork {
   std::int64_t candidates = 0;      // pairs (body-triangle pairs) tested past the bounding spheres
-  std::int64_t plane_queries = 0;   // common-plane searches (the rest were apart along the last plane)
+  std::int64_t plane_queries = 0;   // common-plane searches (the rest were apart along the last plane);
+                                    // for clusters, the sub-sphere pairs tested
   std::int64_t touching = 0;        // of which found an overlap
   std::int64_t contact_points = 0;  // points over the touching pairs
 };

@@ -208,9 +208,11 @@ void Solver::remove_sunk_bodies() {
 
 void Solver::update_neighbours() {
   StageTimer t(profile_.neighbours);
-  if (!broad_phase_.needs_rebuild(world_)) return;
-  broad_phase_.rebuild(world_, scene_.walls, parallel_);
-  ++profile_.neighbour_rebuilds;
+  if (broad_phase_.needs_rebuild(world_)) {
+    broad_phase_.rebuild(world_, scene_.walls, scene_.templates, parallel_);
+    ++profile_.neighbour_rebuilds;
+  }
+  broad_phase_.update_motion(world_, parallel_);
 }
 
 // Every pair kind in registry order (pair_kind.hpp), each kernel into its range of the force slots; the
