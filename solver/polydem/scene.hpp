@@ -125,6 +125,13 @@ struct OutputSettings {
   double mass_interval = 1e-3;   // s between mass.csv rows
 };
 
+// Resting bodies sleep (sleep.hpp): off by default.
+struct SleepSettings {
+  bool enabled = false;
+  double speed = 5e-3;  // m/s: a body is slow below it, by its centre's speed and by |w| times its radius
+  double time = 0.1;    // s: how long a body must stay slow, with no fast neighbour, before it sleeps
+};
+
 struct Scene {
   std::string source;                    // scene file path, or a label for scenes built in code
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);  // m/s^2
@@ -136,6 +143,7 @@ struct Scene {
   ContactModel particle_wall;
   MultiContact multi_contact = MultiContact::kMean;
   PolyhedronContact polyhedron_contact;
+  SleepSettings sleep;
   std::vector<ShapeTemplate> templates;
   std::vector<Wall> walls;
   std::vector<BodyInit> bodies;            // at t = 0

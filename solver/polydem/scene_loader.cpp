@@ -55,6 +55,22 @@ const std::vector<KeySpec>& key_specs() {
       {{"time.allow_coarse_step", "false", "", "accept fewer than 20 steps per contact duration"},
        KeyType::kBool},
       {{"world.gravity", "0 0 -9.81", "m/s^2", "gravity vector, three numbers"}, KeyType::kVector},
+      {{"world.sleep", "off", "",
+        "resting bodies sleep: not integrated, their contacts with sleeping bodies and walls not evaluated "
+        "until a fast body or a moving wall comes within reach"},
+       KeyType::kBool},
+      {{"world.sleep_speed", "5e-3", "m/s",
+        "a body is slow below this speed (of its centre, and angular speed x bounding radius), > 0"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
+      {{"world.sleep_time", "0.1", "s",
+        "how long a body must stay slow, with no fast body within the skin, before it sleeps, > 0"},
+       KeyType::kReal,
+       0,
+       kInf,
+       true},
       {{"hopper.design", "1", "-", "design number 1-6 of Hoehner et al. (2012), a label only"},
        KeyType::kInteger,
        1,
@@ -586,6 +602,9 @@ Scene build_scene(const Values& v, const std::string& label) {
   scene.end_time = v.real("time.end_time");
   scene.allow_coarse_step = v.boolean("time.allow_coarse_step");
   scene.gravity = v.vector("world.gravity");
+  scene.sleep.enabled = v.boolean("world.sleep");
+  scene.sleep.speed = v.real("world.sleep_speed");
+  scene.sleep.time = v.real("world.sleep_time");
 
   HopperDesign d;
   d.width = v.real("hopper.width");
