@@ -80,11 +80,13 @@ int main(int argc, char** argv) {
       "polydem threads=%d steps=%lld particles_initial=%zu loop_seconds=%.3f particle_steps_per_s=%.4g "
       "peak_rss_mb=%.1f particles_final=%zu pairs_per_body_step=%.2f ns_per_pair=%.2f "
       "sub_contacts_per_body_step=%.2f "
-      "ns_per_sub_contact=%.2f hash=%016llx\n",
+      "ns_per_sub_contact=%.2f asleep_fraction=%.4f discharged_kg=%.4f hash=%016llx\n",
       solver.threads(), static_cast<long long>(steps), initial, seconds, body_steps / seconds,
       usage.ru_maxrss / 1024.0, solver.world().body_count(), pair_evaluations / body_steps,
       pair_evaluations > 0 ? 1e9 * p.sphere_sphere / pair_evaluations : 0.0, sub_contacts / body_steps,
       sub_contacts > 0 ? 1e9 * p.multi_sphere / sub_contacts : 0.0,
+      p.body_steps > 0 ? static_cast<double>(p.asleep_body_steps) / p.body_steps : 0.0,
+      polydem::ng_to_kg(solver.hopper_mass().discharged_ng),
       static_cast<unsigned long long>(solver.state_hash()));
   const polydem::ContactWork& cw = solver.work(polydem::PairKind::kCluster);
   if (cw.candidates > 0)

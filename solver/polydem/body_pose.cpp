@@ -20,11 +20,12 @@ void assign_poses(World& w, const std::vector<ShapeTemplate>& templates) {
   w.vertex_position.resize(next_vertex);
 }
 
-void pose_bodies(World& w, const std::vector<ShapeTemplate>& templates, const Parallelism& parallel) {
+void pose_bodies(World& w, const std::vector<ShapeTemplate>& templates, const Parallelism& parallel,
+                 bool moved_only) {
   if (w.element_position.empty() && w.vertex_position.empty()) return;  // spheres only: not even a dispatch
   parallel.parallel_for(w.body_count(), 256, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
-      if (w.kind[i] == ShapeKind::kSphere) continue;
+      if (w.kind[i] == ShapeKind::kSphere || (moved_only && w.asleep[i])) continue;
       const ShapeTemplate& t = templates[w.template_index[i]];
       const Mat3 r = w.orientation[i].toRotationMatrix();
       if (w.kind[i] == ShapeKind::kCluster) {

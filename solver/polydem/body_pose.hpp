@@ -20,7 +20,9 @@ namespace polydem {
 void assign_poses(World& world, const std::vector<ShapeTemplate>& templates);
 
 // World positions of every cluster body's contact spheres and every polyhedron body's vertices.
-void pose_bodies(World& world, const std::vector<ShapeTemplate>& templates, const Parallelism& parallel);
+// moved_only: pass over sleeping bodies, whose poses are those of the last call (not after assign_poses).
+void pose_bodies(World& world, const std::vector<ShapeTemplate>& templates, const Parallelism& parallel,
+                 bool moved_only = false);
 
 // The world-space view of polyhedron body i (its vertices must have been posed).
 PolyhedronView polyhedron_view(const World& world, const ShapeTemplate& shape, std::size_t i);

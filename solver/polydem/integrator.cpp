@@ -63,6 +63,7 @@ void kick_drift(World& world, double dt, const Parallelism& parallel) {
   const double half = 0.5 * dt;
   parallel.parallel_for(world.body_count(), 512, [&world, dt, half](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
+      if (world.asleep[i]) continue;
       world.velocity[i] += world.force[i] * (world.inv_mass[i] * half);
       world.position[i] += world.velocity[i] * dt;
       if (!world.rotates[i]) {
@@ -83,6 +84,7 @@ Runaway kick(World& world, double dt, double max_speed, const Parallelism& paral
   std::atomic<std::size_t> first{std::numeric_limits<std::size_t>::max()};
   parallel.parallel_for(world.body_count(), 512, [&, half](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
+      if (world.asleep[i]) continue;
       world.velocity[i] += world.force[i] * (world.inv_mass[i] * half);
       kick_rotation(world, i, half);
       const double speed_sq = world.velocity[i].squaredNorm();

@@ -16,7 +16,7 @@
 
 namespace polydem {
 
-// v += F/m dt/2, L += T dt/2, x += v dt, free rotation over dt.
+// v += F/m dt/2, L += T dt/2, x += v dt, free rotation over dt. Both kicks pass over sleeping bodies.
 void kick_drift(World& world, double dt, const Parallelism& parallel);
 
 // A body that left the physics: NaN, or faster than the scene allows.

@@ -59,6 +59,10 @@ struct ClusterPair {
       std::int64_t range_candidates = 0, range_tests = 0, range_touching = 0, range_points = 0;
       for (std::size_t p = begin; p < end; ++p) {
         const std::uint32_t a = pairs.a[p], b = pairs.b[p];
+        if (w.asleep[a] & w.asleep[b]) {  // two sleeping bodies: not evaluated, the springs kept
+          write_apart(out.slots, p);
+          continue;
+        }
         // Bounding spheres first: most candidate pairs do not touch.
         const double reach = w.radius[a] + w.radius[b];
         if ((w.position[b] - w.position[a]).squaredNorm() >= reach * reach) {

@@ -23,7 +23,8 @@ std::vector<std::pair<const char*, double>> fields(const StageProfile& p) {
           {"gather", p.gather},
           {"kick", p.kick},
           {"probe", p.probe},
-          {"output", p.output}};
+          {"output", p.output},
+          {"sleep", p.sleep}};
 }
 
 }  // namespace
@@ -50,7 +51,10 @@ std::string StageProfile::json() const {
     std::snprintf(item, sizeof item, "\"%s\": %.6f, ", name, seconds);
     out += item;
   }
-  std::snprintf(item, sizeof item, "\"neighbour_rebuilds\": %lld}", neighbour_rebuilds);
+  std::snprintf(item, sizeof item, "\"neighbour_rebuilds\": %lld, ", neighbour_rebuilds);
+  out += item;
+  std::snprintf(item, sizeof item, "\"body_steps\": %lld, \"asleep_body_steps\": %lld}", body_steps,
+                asleep_body_steps);
   return out + item;
 }
 

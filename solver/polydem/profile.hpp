@@ -22,11 +22,14 @@ struct StageProfile {
   double kick = 0.0;
   double probe = 0.0;
   double output = 0.0;  // frame and record writing, filled in by the run driver
+  double sleep = 0.0;   // the sleep update (world.sleep = on)
   long long neighbour_rebuilds = 0;
+  long long body_steps = 0;         // sum over steps of the live body count
+  long long asleep_body_steps = 0;  // of which asleep (world.sleep = on)
 
   double total() const {
     return kick_drift + walls + elements + sink + neighbours + sphere_sphere + multi_sphere + polyhedron +
-           sphere_polyhedron + sphere_wall + polyhedron_wall + gather + kick + probe + output;
+           sphere_polyhedron + sphere_wall + polyhedron_wall + gather + kick + probe + output + sleep;
   }
   // One line per stage with seconds and share of the total.
   std::string table() const;

@@ -129,7 +129,7 @@ void Solver::step() {
   }
   {
     StageTimer t(profile_.elements);
-    pose_bodies(world_, scene_.templates, parallel_);
+    pose_bodies(world_, scene_.templates, parallel_, /*moved_only=*/true);
   }
   {
     StageTimer t(profile_.sink);
@@ -157,6 +157,11 @@ void Solver::step() {
   {
     StageTimer t(profile_.probe);
     book_discharged();
+  }
+  profile_.body_steps += static_cast<long long>(world_.body_count());
+  if (scene_.sleep.enabled) {
+    StageTimer t(profile_.sleep);
+    profile_.asleep_body_steps += sleep_.update(world_, scene_.sleep, broad_phase_.lists(), dt).asleep;
   }
   insert_due_bodies();  // not timed as a stage: its force evaluation is timed by its own stages
 }
@@ -259,6 +264,8 @@ void Solver::gather_forces() {
   parallel_.parallel_for(
       w.body_count(), 512, [&, contributions, wall, offsets, refs](std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end; ++i) {
+          // A sleeping body keeps the force it had when it fell asleep (sleep.hpp).
+          if (w.asleep[i]) continue;
           double fx = wall[i].force.x(), fy = wall[i].force.y(), fz = wall[i].force.z();
           double tx = wall[i].torque.x(), ty = wall[i].torque.y(), tz = wall[i].torque.z();
           for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
@@ -310,6 +317,10 @@ std::uint64_t Solver::state_hash() const {
     mix(world_.orientation[i].coeffs().data(), 4 * sizeof(double));
     mix(world_.velocity[i].data(), 3 * sizeof(double));
     mix(world_.angular_velocity[i].data(), 3 * sizeof(double));
+    if (scene_.sleep.enabled) {
+      mix(&world_.asleep[i], sizeof(std::uint8_t));
+      mix(&world_.slow_time[i], sizeof(double));
+    }
   }
   return h;
 }

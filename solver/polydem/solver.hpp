@@ -12,6 +12,7 @@
 #include "polydem/parallel.hpp"
 #include "polydem/profile.hpp"
 #include "polydem/scene.hpp"
+#include "polydem/sleep.hpp"
 #include "polydem/wall_prism.hpp"
 #include "polydem/world.hpp"
 
@@ -47,7 +48,8 @@ class Solver {
 
   // Mass of the bodies not yet discharged, summed independently of the discharge ledger.
   HopperMass hopper_mass() const;
-  // FNV-1a over the full dynamic state, in id order; equal hashes mean bitwise-equal states.
+  // FNV-1a over the full dynamic state, in id order; equal hashes mean bitwise-equal states. With
+  // world.sleep on, the sleep state (flags and clocks) is part of it.
   std::uint64_t state_hash() const;
   // Kinetic energy (translation and rotation), J.
   double kinetic_energy() const;
@@ -77,6 +79,7 @@ class Solver {
   std::vector<BodyContribution> contributions_;
   std::array<OverlapGuard, kPairKindCount> guards_;
   std::array<ContactWork, kPairKindCount> work_;
+  SleepTracker sleep_;
 };
 
 }  // namespace polydem

@@ -20,6 +20,7 @@ struct PairKernel {
   const Vec3* omega;
   const double* radius;
   const int* templ;
+  const std::uint8_t* asleep;
   Vec3* spring;
   BodyContribution* slots;
   const ContactTable<Law>* table;
@@ -32,6 +33,10 @@ template <class Law>
 void evaluate_pairs(const PairKernel<Law> k, std::size_t begin, std::size_t end) {
   for (std::size_t p = begin; p < end; ++p) {
     const std::uint32_t a = k.a[p], b = k.b[p];
+    if (k.asleep[a] & k.asleep[b]) {  // two sleeping bodies: not evaluated, the spring kept
+      write_apart(k.slots, p);
+      continue;
+    }
     const double ra = k.radius[a], rb = k.radius[b];
     ForcePoint point;
     if (!sphere_touch(k.position[a], ra, k.position[b], rb, point)) {
@@ -61,6 +66,7 @@ struct SphereSphere {
                                  world.angular_velocity.data(),
                                  world.radius.data(),
                                  world.template_index.data(),
+                                 world.asleep.data(),
                                  pairs.history.data(),
                                  out.slots,
                                  &ctx.tables.get<Law>(),

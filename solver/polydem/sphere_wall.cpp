@@ -128,6 +128,11 @@ struct SphereWall {
       thread_local std::vector<WallPoint> points;
       for (std::size_t i = begin; i < end; ++i) {
         if (wall_kind(world.kind[i]) != PairKind::kSphereWall) continue;
+        // A sleeping body has no moving wall in reach (sleep.hpp): not evaluated, the springs kept.
+        if (world.asleep[i]) {
+          out.slots[i] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
+          continue;
+        }
         PointSprings& springs = world.contacts.wall[i].springs;
         if (lists.wall_offset[i] == lists.wall_offset[i + 1] && springs.empty()) {
           out.slots[i] = BodyContribution{Vec3::Zero(), Vec3::Zero()};

@@ -36,6 +36,8 @@ struct BodyRecord {
   Vec3 torque = Vec3::Zero();
   Vec3 contact_force = Vec3::Zero();
   std::uint8_t discharged = 0;
+  double slow_time = 0.0;
+  std::uint8_t asleep = 0;
 };
 
 struct World {
@@ -60,6 +62,8 @@ struct World {
   std::vector<Vec3> torque;              // N m, about the centre of mass, world frame
   std::vector<Vec3> contact_force;       // N, contacts only (written to frames)
   std::vector<std::uint8_t> discharged;  // passed the orifice plane; booked in the ledger
+  std::vector<double> slow_time;         // s the body has been slow with no fast neighbour (sleep.hpp)
+  std::vector<std::uint8_t> asleep;      // 1: sleeping (world.sleep): not integrated, velocity zero
 
   // The registry of the per-body arrays: f(array, record field) for each, in a fixed order. Insertion,
   // compaction (and checkpoints) walk it, so a new field is one array, one record field and one line here.
@@ -72,7 +76,8 @@ struct World {
     f(velocity, &BodyRecord::velocity), f(angular_velocity, &BodyRecord::angular_velocity);
     f(angular_momentum, &BodyRecord::angular_momentum), f(force, &BodyRecord::force);
     f(torque, &BodyRecord::torque), f(contact_force, &BodyRecord::contact_force);
-    f(discharged, &BodyRecord::discharged);
+    f(discharged, &BodyRecord::discharged), f(slow_time, &BodyRecord::slow_time);
+    f(asleep, &BodyRecord::asleep);
   }
   // Appends a body at the end of every array.
   void append_body(const BodyRecord& b) {

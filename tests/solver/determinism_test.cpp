@@ -57,5 +57,33 @@ TEST(Determinism, ThreadSweepOneTwoThreeEightThroughDischarge) {
   }
 }
 
+// With world.sleep on (sleep.hpp), spheres and CLS3: the fill settles and falls asleep, the gate wakes it,
+// bodies discharge and are removed; the sleep state is part of the hash. Thresholds coarse enough that
+// the 0.15 kg fill sleeps before the gate opens at 0.12 s.
+TEST(Determinism, ThreadSweepWithSleepThroughGateAndDischarge) {
+  for (const std::string shape : {"sphere", "cls3"}) {
+    const Scene scene =
+        test::design1({"particles.shape=" + shape, "fill.mass=0.15", "world.sleep=on",
+                       "world.sleep_speed=0.05", "world.sleep_time=0.01", "hopper.gate_open_start=0.12",
+                       "hopper.gate_open_end=0.15", "time.end_time=0.3"});
+    const auto steps = static_cast<std::int64_t>(std::llround(0.3 / scene.time_step));
+    std::uint64_t reference = 0;
+    for (int threads : {1, 2, 3, 8}) {
+      Solver solver(scene, threads);
+      for (std::int64_t k = 0; k < steps; ++k) solver.step();
+      const World& w = solver.world();
+      EXPECT_GT(solver.profile().asleep_body_steps, 0) << shape;
+      EXPECT_GT(w.removed_count, 0) << shape;
+      if (threads == 1) {
+        reference = solver.state_hash();
+        std::cout << shape << ": " << 100.0 * solver.profile().asleep_body_steps / solver.profile().body_steps
+                  << " % of body-steps asleep, " << w.removed_count << " removed\n";
+      } else {
+        EXPECT_EQ(solver.state_hash(), reference) << shape << " at " << threads << " threads";
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace polydem
