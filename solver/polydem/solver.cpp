@@ -161,6 +161,24 @@ void Solver::step() {
   insert_due_bodies();  // not timed as a stage: its force evaluation is timed by its own stages
 }
 
+void Solver::restore(World world, NeighbourBasis basis, const std::array<ContactWork, kPairKindCount>& work) {
+  world_ = std::move(world);
+  World& w = world_;
+  // The rebuild reads positions, orientations and wall offsets only: build at the basis, then put the
+  // current state back.
+  auto swap_basis = [&] {
+    w.position.swap(basis.position);
+    w.orientation.swap(basis.orientation);
+    w.wall_offset.swap(basis.wall_offset);
+  };
+  swap_basis();
+  broad_phase_.rebuild(w, scene_.walls, parallel_);
+  swap_basis();
+  assign_poses(w, scene_.templates);
+  pose_bodies(w, scene_.templates, parallel_);
+  work_ = work;
+}
+
 void Solver::evaluate_forces() {
   update_neighbours();
   collide();

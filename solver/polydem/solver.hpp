@@ -52,6 +52,22 @@ class Solver {
   // Kinetic energy (translation and rotation), J.
   double kinetic_energy() const;
 
+  // Where the neighbour lists were last built: the body positions and orientations and the wall offsets
+  // the last rebuild saw. They are world().position, orientation and wall_offset at the end of any step
+  // in which profile().neighbour_rebuilds grew: nothing moves a body or a wall after the rebuild of a
+  // step, and every change of the body set forces one in the same step.
+  struct NeighbourBasis {
+    std::vector<Vec3> position;
+    std::vector<Quat> orientation;
+    std::vector<Vec3> wall_offset;
+  };
+  // Resume (checkpoint.hpp): the world becomes `world` (a state of this scene at the end of a step), the
+  // neighbour lists are rebuilt at `basis` as the saved run last built them (the same candidates, so
+  // the contact store keeps every history), the poses are refreshed and the work counters continue from
+  // `work`. The next step() is then bitwise the step the saved run took next.
+  void restore(World world, NeighbourBasis basis, const std::array<ContactWork, kPairKindCount>& work);
+  const std::array<ContactWork, kPairKindCount>& work_counters() const { return work_; }
+
  private:
   void append_body(const BodyInit& b);
   void insert_due_bodies();
