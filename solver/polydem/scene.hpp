@@ -123,6 +123,9 @@ struct StopCriterion {
 struct OutputSettings {
   double frame_interval = 0.05;  // s between VTU frames
   double mass_interval = 1e-3;   // s between mass.csv rows
+  // s of wall-clock time between checkpoints (run.hpp, checkpoint.hpp); 0: none at intervals. Wall
+  // time, not simulated time: it bounds the work a kill can lose whatever a step costs.
+  double checkpoint_interval = 300.0;
 };
 
 struct Scene {

@@ -309,6 +309,12 @@ const std::vector<KeySpec>& key_specs() {
        0,
        kInf,
        true},
+      {{"output.checkpoint_interval", "300", "s",
+        "wall-clock (not simulated) time between checkpoints (checkpoint.bin, for polydem-solve --resume), "
+        ">= 0; 0: none at intervals (SIGINT and SIGTERM still write one)"},
+       KeyType::kReal,
+       0,
+       kInf},
   };
   return specs;
 }
@@ -759,6 +765,7 @@ Scene build_scene(const Values& v, const std::string& label) {
   scene.skin = v.real("neighbour.skin");
   scene.output.frame_interval = v.real("output.frame_interval");
   scene.output.mass_interval = v.real("output.mass_interval");
+  scene.output.checkpoint_interval = v.real("output.checkpoint_interval");
 
   FillSpec fill;
   fill.mass = v.real("fill.mass");
