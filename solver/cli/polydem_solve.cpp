@@ -19,11 +19,14 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 
 #include "polydem/atomic_file.hpp"
+#include "polydem/checkpoint.hpp"
 #include "polydem/error.hpp"
+#include "polydem/output_contract.hpp"
 #include "polydem/run.hpp"
 #include "polydem/scene_loader.hpp"
 #include "polydem/solver.hpp"
@@ -63,6 +66,7 @@ void install_signal_handlers() {
 #endif
 
 const char* kUsage = R"(Usage: polydem-solve SCENE.cfg [options]
+       polydem-solve --resume RUN_DIR [--threads N] [options]
 
 Runs a DEM simulation of the scene and writes a run directory:
   particles_NNNNNN.vtu, walls_NNNNNN.vtu   one pair per frame (open run.pvd in ParaView)
@@ -72,6 +76,13 @@ Runs a DEM simulation of the scene and writes a run directory:
 Example:
   polydem-solve hoppers/design1.cfg --out runs/design1 --threads 2
   polydem-solve hoppers/design1.cfg --set particles.friction=0.4 --set time.end_time=2 --out runs/mu04
+  polydem-solve --resume runs/mu04      # continue a stopped or killed run from its checkpoint
+
+Checkpoints: checkpoint.bin in the run directory, every output.checkpoint_interval s of wall time
+(default 300) and at SIGINT/SIGTERM. --resume continues bitwise as if the run had not stopped (at any
+--threads), with the scene file and overrides the checkpoint recorded; a SCENE and --set given with it
+replace those and must give the same scene. A checkpoint of another scene or binary, or a damaged one, is
+refused (exit 2).
 
 Exit codes:
   0   success
@@ -82,8 +93,8 @@ Exit codes:
   70  internal error: a bug in polydem, please report it with the message
   74  an output file could not be written mid-run (disk full, file-size limit, I/O error); the message
       names the file; the files already written stay whole, run.json says "failed" if it still fits
-  130 stopped by SIGINT, 143 by SIGTERM, at the end of a step: the frame and mass.csv rows of that
-      step are written and run.json says "interrupted" with the step and time reached
+  130 stopped by SIGINT, 143 by SIGTERM, at the end of a step: a checkpoint, the frame and mass.csv
+      rows of that step are written and run.json says "interrupted" with the step and time reached
 
 When stderr is not a terminal (nohup, 2> log), a progress line is logged every --log-interval seconds.
 )
@@ -116,6 +127,7 @@ int main(int argc, char** argv) {
       "end-time", po::value<double>(), "override time.end_time, s")("frame-interval", po::value<double>(),
                                                                     "override output.frame_interval, s")(
       "overwrite", "replace an earlier run in the output directory")(
+      "resume", po::value<std::string>(), "continue the run in this directory from its checkpoint.bin")(
       "quiet,q", "no progress line and no summary, errors only")(
       "log-interval", po::value<double>()->default_value(30.0),
       "seconds of wall time between progress log lines when stderr is not a terminal; 0 = none")(
@@ -148,11 +160,24 @@ int main(int argc, char** argv) {
     polydem::print_scene_keys(std::cout, vm.count("list-keys-markdown") > 0);
     return 0;
   }
-  if (!vm.count("scene")) {
+  const bool resuming = vm.count("resume") > 0;
+  if (!vm.count("scene") && !resuming) {
     std::cerr << "polydem-solve: no scene file given (see --help)\n";
     return kExitInput;
   }
-  const std::string scene_path = vm["scene"].as<std::string>();
+  if (resuming && (vm.count("out") || vm.count("overwrite"))) {
+    std::cerr << "polydem-solve: --resume continues in its own directory: --out and --overwrite do not apply"
+              << " (see --help)\n";
+    return kExitInput;
+  }
+  std::string scene_path = vm.count("scene") ? vm["scene"].as<std::string>() : "";
+  if (resuming && scene_path.empty() &&
+      (vm.count("set") || vm.count("end-time") || vm.count("frame-interval"))) {
+    std::cerr
+        << "polydem-solve: --resume without a SCENE uses the overrides its checkpoint recorded; give the "
+           "SCENE with --set to replace them (see --help)\n";
+    return kExitInput;
+  }
   const bool quiet = vm.count("quiet") > 0;
   std::vector<std::string> overrides;
   if (vm.count("set")) overrides = vm["set"].as<std::vector<std::string>>();
@@ -179,8 +204,9 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) command_line << (i ? " " : "") << argv[i];
 
   polydem::RunOptions options;
-  options.output_directory = vm.count("out") ? fs::path(vm["out"].as<std::string>())
-                                             : fs::path("runs") / fs::path(scene_path).stem();
+  options.output_directory = resuming          ? fs::path(vm["resume"].as<std::string>())
+                             : vm.count("out") ? fs::path(vm["out"].as<std::string>())
+                                               : fs::path("runs") / fs::path(scene_path).stem();
   options.overwrite = vm.count("overwrite") > 0;
   options.progress = !quiet && isatty(STDERR_FILENO);
   options.command_line = command_line.str();
@@ -195,7 +221,26 @@ int main(int argc, char** argv) {
   std::signal(SIGXFSZ, SIG_IGN);
 
   try {
+    std::optional<polydem::Checkpoint> checkpoint;
+    const fs::path checkpoint_file = options.output_directory / polydem::contract::kCheckpointName;
+    if (resuming) {
+      polydem::check_resumable(options.output_directory);
+      if (!fs::exists(checkpoint_file))
+        throw polydem::InputError(checkpoint_file.string() +
+                                  ": no checkpoint to resume from (the run stopped before it wrote one); "
+                                  "start the run again");
+      checkpoint = polydem::read_checkpoint(checkpoint_file);
+      if (scene_path.empty()) {
+        scene_path = checkpoint->origin.scene_file;
+        overrides = checkpoint->origin.overrides;
+      }
+    }
+    options.scene_file = fs::absolute(scene_path).string();
+    options.scene_overrides = overrides;
     polydem::Scene scene = polydem::load_scene(scene_path, overrides);
+    if (checkpoint)
+      polydem::check_checkpoint(*checkpoint, polydem::current_origin(scene, options.scene_file, overrides),
+                                scene, checkpoint_file.string());
     const std::size_t bodies = scene.bodies.size();
     if (!quiet) {
       for (const std::string& note : scene.notes) std::cerr << "polydem-solve: " << note << "\n";
@@ -203,7 +248,15 @@ int main(int argc, char** argv) {
     polydem::Solver solver(std::move(scene), threads);
     // From here a signal must not kill the process between two files; before, nothing is on disk.
     install_signal_handlers();
-    polydem::prepare_output_directory(options.output_directory, options.overwrite);
+    if (checkpoint) {
+      options.resume = &*checkpoint;
+      if (!quiet)
+        std::cerr << "polydem-solve: resuming " << options.output_directory.string()
+                  << " from its checkpoint at t = " << checkpoint->world.time << " s (step "
+                  << checkpoint->world.step << ")\n";
+    } else {
+      polydem::prepare_output_directory(options.output_directory, options.overwrite);
+    }
     if (!quiet) {
       std::cerr << "polydem-solve: " << scene_path << ": " << bodies
                 << " bodies, dt = " << solver.scene().time_step << " s ("

@@ -255,6 +255,27 @@ void write_walls_vtu(const std::filesystem::path& path, const Solver& solver) {
   file.commit();
 }
 
+// The three collections listing `times`, staged; commit() puts run.pvd in place last.
+class FrameWriter::Collections {
+ public:
+  Collections(const std::filesystem::path& directory, const std::vector<double>& times)
+      : run_(directory / c::kPvdName),
+        particles_(directory / kParticlesPvdName),
+        walls_(directory / kWallsPvdName) {
+    run_.write_text(collection_text(times, Parts::kBoth));
+    particles_.write_text(collection_text(times, Parts::kParticles));
+    walls_.write_text(collection_text(times, Parts::kWalls));
+  }
+  void commit() {
+    particles_.commit();
+    walls_.commit();
+    run_.commit();
+  }
+
+ private:
+  StagedFile run_, particles_, walls_;
+};
+
 FrameWriter::FrameWriter(std::filesystem::path directory) : directory_(std::move(directory)) {}
 
 std::string FrameWriter::frame_name(std::string_view prefix, int index) {
@@ -284,19 +305,32 @@ void FrameWriter::write(const Solver& solver) {
 
   std::vector<double> times = times_;
   times.push_back(solver.world().time);
-  StagedFile run_pvd(directory_ / c::kPvdName);
-  StagedFile particles_pvd(directory_ / kParticlesPvdName);
-  StagedFile walls_pvd(directory_ / kWallsPvdName);
-  run_pvd.write_text(collection_text(times, Parts::kBoth));
-  particles_pvd.write_text(collection_text(times, Parts::kParticles));
-  walls_pvd.write_text(collection_text(times, Parts::kWalls));
+  Collections collections(directory_, times);
 
   particles.commit();
   walls.commit();
-  particles_pvd.commit();
-  walls_pvd.commit();
-  run_pvd.commit();
+  collections.commit();
   times_ = std::move(times);
+}
+
+void FrameWriter::resume(std::vector<double> times) {
+  Collections(directory_, times).commit();
+  times_ = std::move(times);
+  // particles_NNNNNN.vtu / walls_NNNNNN.vtu (and their temporaries) with NNNNNN >= the frames listed.
+  std::vector<std::filesystem::path> later;
+  for (const auto& entry : std::filesystem::directory_iterator(directory_)) {
+    std::string name = entry.path().filename().string();
+    if (name.size() > 4 && name.compare(name.size() - 4, 4, ".tmp") == 0) name.resize(name.size() - 4);
+    for (const std::string_view prefix : {c::kParticlesPrefix, c::kWallsPrefix}) {
+      if (name.size() != prefix.size() + 10 || name.compare(0, prefix.size(), prefix) != 0 ||
+          name.compare(name.size() - 4, 4, ".vtu") != 0)
+        continue;
+      const std::string digits = name.substr(prefix.size(), 6);
+      if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
+      if (std::stoi(digits) >= frames_written()) later.push_back(entry.path());
+    }
+  }
+  for (const std::filesystem::path& p : later) std::filesystem::remove(p);
 }
 
 std::string FrameWriter::collection_text(const std::vector<double>& times, Parts parts) {

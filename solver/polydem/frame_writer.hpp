@@ -19,6 +19,11 @@ class FrameWriter {
   // particles.pvd and walls.pvd.
   void write(const Solver& solver);
   int frames_written() const { return static_cast<int>(times_.size()); }
+  const std::vector<double>& times() const { return times_; }
+  // A resumed run: the collections list exactly these frames again (rewritten, run.pvd last), and the
+  // frame files of any later index (written after the checkpoint by the run that stopped) are removed,
+  // so the next write() continues the series with no gap and no duplicate.
+  void resume(std::vector<double> times);
 
   static std::string frame_name(std::string_view prefix, int index);
   enum class Parts { kBoth, kParticles, kWalls };
@@ -31,6 +36,7 @@ class FrameWriter {
   static constexpr std::string_view kWallsPvdName = "walls.pvd";
 
  private:
+  class Collections;
   std::filesystem::path directory_;
   std::vector<double> times_;
 };

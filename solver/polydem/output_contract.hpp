@@ -9,6 +9,8 @@
 // walls_NNNNNN.vtu      wall triangles at their pose at the frame time; cell array kWallId.
 // run.pvd               the collection: each frame's particle file (part 0) and wall file (part 1).
 // mass.csv              the solver's high-rate record of the hopper probe, columns kMassCsvHeader.
+// run.json              status, provenance, summary (written by run.cpp; postproc's run_info reads it).
+// checkpoint.bin        the whole state, for --resume (checkpoint.hpp); removed when the run finishes.
 #pragma once
 
 #include <string_view>
@@ -56,6 +58,7 @@ inline constexpr int kPvdWallsPart = 1;
 inline constexpr std::string_view kPvdName = "run.pvd";
 inline constexpr std::string_view kMassCsvName = "mass.csv";
 inline constexpr std::string_view kRunJsonName = "run.json";
+inline constexpr std::string_view kCheckpointName = "checkpoint.bin";
 inline constexpr std::string_view kParticlesPrefix = "particles_";
 inline constexpr std::string_view kWallsPrefix = "walls_";
 

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "polydem/atomic_file.hpp"
+#include "polydem/checkpoint.hpp"
 #include "polydem/error.hpp"
 #include "polydem/frame_writer.hpp"
 #include "polydem/output_contract.hpp"
@@ -42,7 +43,7 @@ bool is_run_file(const fs::path& p) {
   auto starts = [&](std::string_view prefix) { return name.rfind(prefix, 0) == 0; };
   return name == contract::kPvdName || name == FrameWriter::kParticlesPvdName ||
          name == FrameWriter::kWallsPvdName || name == contract::kMassCsvName ||
-         name == contract::kRunJsonName ||
+         name == contract::kRunJsonName || name == contract::kCheckpointName ||
          ((starts(contract::kParticlesPrefix) || starts(contract::kWallsPrefix)) && p.extension() == ".vtu");
 }
 
@@ -58,6 +59,11 @@ class MassRecord {
     last_step_ = solver.world().step;
   }
   std::int64_t last_step() const { return last_step_; }
+  const std::string& rows() const { return rows_; }
+  void restore(std::string rows, std::int64_t last_step) {
+    rows_ = std::move(rows);
+    last_step_ = last_step;
+  }
   void save(const fs::path& dir) const {
     write_text_atomically(dir / contract::kMassCsvName, std::string(contract::kMassCsvHeader) + "\n" + rows_);
   }
@@ -80,22 +86,6 @@ std::string format_duration(double seconds) {
   return buf;
 }
 
-// FNV-1a over the executable's bytes: identifies the binary a run came from even when its version string
-// and git commit are the same (a local rebuild). Empty when /proc/self/exe cannot be read.
-std::string binary_hash() {
-  std::ifstream in("/proc/self/exe", std::ios::binary);
-  if (!in) return "";
-  std::uint64_t hash = 0xcbf29ce484222325ULL;
-  char buffer[1 << 16];
-  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
-    for (std::streamsize k = 0; k < in.gcount(); ++k) {
-      hash ^= static_cast<unsigned char>(buffer[k]);
-      hash *= 0x100000001b3ULL;
-    }
-  }
-  return hash_hex(hash);
-}
-
 std::string utc_now() {
   const std::time_t now = std::time(nullptr);
   std::tm tm{};
@@ -112,26 +102,31 @@ std::string first_line(const char* file) {
   return line;
 }
 
-// Who writes run.json: enough for a reader on the same machine to tell whether that process still runs.
-// A pid alone is reused; the pid with the process's start time (field 22 of /proc/PID/stat, clock ticks
-// since boot) and the boot id is not.
-Json process_json() {
-  char host[256] = {};
-  if (gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
-  std::string start_ticks;
-  const std::string stat = first_line("/proc/self/stat");
+// Field 22 of /proc/PID/stat, the process's start time in clock ticks since boot (empty when there is no
+// such process).
+std::string start_ticks(const std::string& stat_file) {
+  std::string ticks;
+  const std::string stat = first_line(stat_file.c_str());
   // The command name (field 2) is in parentheses and may hold spaces: count fields after its ')'.
   if (const std::size_t close = stat.rfind(')'); close != std::string::npos) {
     std::istringstream fields(stat.substr(close + 1));
     std::string field;
     for (int k = 3; k <= 22 && fields >> field; ++k) {
-      if (k == 22) start_ticks = field;
+      if (k == 22) ticks = field;
     }
   }
+  return ticks;
+}
+
+// Who writes run.json: enough for a reader on the same machine to tell whether that process still runs.
+// A pid alone is reused; the pid with the process's start time and the boot id is not.
+Json process_json() {
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
   return Json{{"pid", static_cast<long long>(getpid())},
               {"host", host},
               {"boot_id", first_line("/proc/sys/kernel/random/boot_id")},
-              {"start_ticks", start_ticks}};
+              {"start_ticks", start_ticks("/proc/self/stat")}};
 }
 
 // A scene value typed as the key table says (numbers, integers, booleans, three-vectors); text, and values
@@ -180,11 +175,13 @@ Json work_json(const PolyhedronWork& work) {
               {"contact_points", work.contact_points}};
 }
 
-// What stays the same over a run: written once into every version of run.json.
+// What stays the same over a session of a run: written into every version of run.json.
 struct Provenance {
   std::string binary_hash;
   std::string started_at;
   Json process;
+  Json resumed;     // null, or how often and from where the run was resumed
+  Json checkpoint;  // null, or the last checkpoint written (file, step, time)
 };
 
 struct StopState {
@@ -211,6 +208,8 @@ void write_run_json(const fs::path& dir, const Solver& solver, const RunOptions&
                                                                      : "other"},
                             {"signal_number", s.interrupted_by}};
   }
+  if (!provenance.resumed.is_null()) j["resumed"] = provenance.resumed;
+  if (!provenance.checkpoint.is_null()) j["checkpoint"] = provenance.checkpoint;
   j["scene_file"] = scene.source;
   j["command_line"] = options.command_line;
   j["provenance"] = Json{{"scene_files_and_meshes", scene.input_files},
@@ -308,6 +307,55 @@ std::string hash_hex(std::uint64_t hash) {
   return buf;
 }
 
+std::string binary_hash() {
+  static const std::string hash = [] {
+    std::ifstream in("/proc/self/exe", std::ios::binary);
+    if (!in) return std::string();
+    std::uint64_t h = 0xcbf29ce484222325ULL;
+    char buffer[1 << 16];
+    while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+      for (std::streamsize k = 0; k < in.gcount(); ++k)
+        h = (h ^ static_cast<unsigned char>(buffer[k])) * 0x100000001b3ULL;
+    }
+    return hash_hex(h);
+  }();
+  return hash;
+}
+
+std::string polydem_version() {
+  return POLYDEM_VERSION;
+}
+
+std::string git_commit() {
+  return POLYDEM_GIT_COMMIT;
+}
+
+void check_resumable(const fs::path& directory) {
+  const fs::path file = directory / contract::kRunJsonName;
+  std::ifstream in(file);
+  if (!in) return;  // killed before its first run.json: the checkpoint alone says where it was
+  Json j;
+  try {
+    j = Json::parse(in);
+  } catch (const Json::exception& e) {
+    throw InputError(file.string() + ": not valid JSON (" + e.what() +
+                     "); cannot tell whether the run ended");
+  }
+  const std::string status = j.value("status", "");
+  if (status == "finished")
+    throw InputError(directory.string() + ": the run has finished (run.json); there is nothing to resume");
+  if (status != "running" || !j.contains("process")) return;
+  // Alive only if this machine, this boot, and the pid's start time is the writer's (a pid is reused).
+  const Json mine = process_json();
+  const Json& p = j["process"];
+  if (p.value("host", "") != mine["host"] || p.value("boot_id", "") != mine["boot_id"]) return;
+  const long long pid = p.value("pid", -1LL);
+  const std::string ticks = pid > 0 ? start_ticks("/proc/" + std::to_string(pid) + "/stat") : "";
+  if (!ticks.empty() && ticks == p.value("start_ticks", ""))
+    throw InputError(directory.string() + ": the run is still running (pid " + std::to_string(pid) +
+                     "); stop it first (SIGTERM writes a checkpoint)");
+}
+
 void prepare_output_directory(const fs::path& directory, bool overwrite) {
   if (fs::exists(directory)) {
     if (!fs::is_directory(directory))
@@ -392,18 +440,81 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
   MassRecord mass;
   RunSummary summary;
   StopState stop;
-  const Provenance provenance{binary_hash(), utc_now(), process_json()};
+  Provenance provenance{binary_hash(), utc_now(), process_json(), nullptr, nullptr};
   const auto start = clock::now();
   auto last_progress = start;
   std::int64_t discharged_so_far = 0;
   std::deque<std::pair<double, double>> idle_energy;  // (time, J/kg) over the last idle_time
+  std::int64_t last_frame_step = -1;
+  // Where the neighbour lists were last built, which a checkpoint must hold (checkpoint.hpp).
+  NeighbourTracker neighbours;
+  // A resumed run continues every count and clock of the session that wrote its checkpoint.
+  double prior_wall = 0.0, prior_cpu = 0.0;
+  std::int64_t resumes = 0;
+  std::vector<double> resumed_frames;
+  if (options.resume != nullptr) {
+    Checkpoint& checkpoint = *options.resume;
+    RunBookkeeping& r = checkpoint.run;
+    restore_checkpoint(solver, checkpoint, neighbours);
+    resumed_frames = std::move(r.frame_times);
+    last_frame_step = r.last_frame_step;
+    mass.restore(std::move(r.mass_rows), r.mass_last_step);
+    summary.steps = r.steps;
+    summary.body_steps = r.body_steps;
+    summary.last_discharge_time = r.last_discharge_time;
+    summary.bed = r.bed;
+    summary.timeline = std::move(r.timeline);
+    discharged_so_far = r.discharged_so_far;
+    idle_energy.assign(r.idle_energy.begin(), r.idle_energy.end());
+    prior_wall = r.wall_seconds;
+    prior_cpu = r.cpu_seconds;
+    provenance.started_at = r.started_at_utc;
+    resumes = r.resumes + 1;
+    provenance.resumed = Json{{"count", resumes},
+                              {"from_step", solver.world().step},
+                              {"from_simulated_time_s", solver.world().time},
+                              {"at_utc", utc_now()}};
+  } else {
+    neighbours.observe(solver);
+  }
 
-  auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
+  auto elapsed = [&] { return prior_wall + std::chrono::duration<double>(clock::now() - start).count(); };
   // Processor time is what a speed figure needs on a shared machine: wall time also counts the time
   // other processes had the cores.
   const std::clock_t cpu_start = std::clock();
-  auto cpu = [&] { return static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC; };
-  std::int64_t last_frame_step = -1;
+  auto cpu = [&] { return prior_cpu + static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC; };
+  // Checkpoints every output.checkpoint_interval s of wall time (0: none) and at a stop request.
+  const CheckpointOrigin origin = current_origin(scene, options.scene_file, options.scene_overrides);
+  const double checkpoint_every = scene.output.checkpoint_interval;
+  auto last_checkpoint = start;
+  std::int64_t checkpoint_step = -1;
+  auto save_checkpoint = [&] {
+    StageTimer t(solver.profile().output);
+    RunBookkeeping r;
+    r.frame_times = frames.times();
+    r.last_frame_step = last_frame_step;
+    r.mass_rows = mass.rows();
+    r.mass_last_step = mass.last_step();
+    r.steps = summary.steps;
+    r.body_steps = summary.body_steps;
+    r.wall_seconds = elapsed();
+    r.cpu_seconds = cpu();
+    r.last_discharge_time = summary.last_discharge_time;
+    r.discharged_so_far = discharged_so_far;
+    r.idle_energy.assign(idle_energy.begin(), idle_energy.end());
+    r.bed = summary.bed;
+    r.timeline = summary.timeline;
+    r.started_at_utc = provenance.started_at;
+    r.resumes = resumes;
+    write_checkpoint(dir / contract::kCheckpointName,
+                     encode_checkpoint(origin, solver, neighbours.basis(), r));
+    last_checkpoint = clock::now();
+    checkpoint_step = solver.world().step;
+    provenance.checkpoint = Json{{"file", contract::kCheckpointName},
+                                 {"step", checkpoint_step},
+                                 {"simulated_time_s", solver.world().time},
+                                 {"written_at_utc", utc_now()}};
+  };
   auto write_frame = [&] {
     StageTimer t(solver.profile().output);
     frames.write(solver);
@@ -485,12 +596,22 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
   };
 
   try {
-    write_run_json(dir, solver, options, summary, provenance, stop, "running", "");
-    mass.add(solver);
-    write_frame();
+    if (options.resume != nullptr) {
+      // The collections and mass.csv as they were at the checkpoint; what the stopped run wrote after it
+      // is written again, bit for bit, as the run gets there.
+      frames.resume(std::move(resumed_frames));
+      summary.frames = frames.frames_written();
+      mass.save(dir);
+      write_run_json(dir, solver, options, summary, provenance, stop, "running", "");
+    } else {
+      write_run_json(dir, solver, options, summary, provenance, stop, "running", "");
+      mass.add(solver);
+      write_frame();
+    }
     while (solver.world().step < total_steps && !stop_requested()) {
       summary.body_steps += static_cast<double>(solver.world().body_count());
       solver.step();
+      neighbours.observe(solver);
       ++summary.steps;
       const std::int64_t k = solver.world().step;
       if (!summary.bed.taken && solver.world().time >= scene.probe.gate_open_start - slack) {
@@ -509,6 +630,11 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
       }
       if (k % frame_every == 0 || k == total_steps || stopping) write_frame();
       if (stopping) break;
+      if ((k & 255) == 0 && checkpoint_every > 0.0 &&
+          std::chrono::duration<double>(clock::now() - last_checkpoint).count() >= checkpoint_every) {
+        save_checkpoint();
+        write_run_json(dir, solver, options, summary, provenance, stop, "running", "");
+      }
       if ((k & 255) == 0 && (options.progress || options.log_interval > 0.0)) {
         const auto now = clock::now();
         if (options.progress && now - last_progress > std::chrono::milliseconds(500)) {
@@ -530,16 +656,23 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
     }
     if (options.progress) log << "\r" << std::string(110, ' ') << "\r";
     if (stop_requested() && solver.world().step < total_steps && !stop.stopped) {
-      // Stopped at a step boundary by a signal: the frame of this state, then (in finish) the mass row
-      // and run.json. A checkpoint belongs here, after the frame and before run.json says
-      // "interrupted", so that run.json never points at a checkpoint that is not yet whole.
+      // Stopped at a step boundary by a signal: the checkpoint (its bookkeeping holds only the regular
+      // frames and mass rows, so a resumed run writes the series of an uninterrupted one), the frame of
+      // this state, then (in finish) the mass row and run.json, which never points at a checkpoint that is
+      // not yet whole.
       summary.interrupted_by = *options.stop_signal;
       summary.stop_reason = StopReason::kInterrupted;
+      if (checkpoint_step != solver.world().step) save_checkpoint();
       if (last_frame_step != solver.world().step) write_frame();
       finish("interrupted", "");
       return summary;
     }
+    // A finished run cannot be resumed: its checkpoint goes, after run.json says "finished" (a kill in
+    // between leaves a checkpoint that --resume refuses to use).
+    provenance.checkpoint = nullptr;
     finish("finished", "");
+    std::error_code ignored;
+    fs::remove(dir / contract::kCheckpointName, ignored);
   } catch (const SimulationError& e) {
     if (options.progress) log << "\n";
     finish("failed", e.what());

@@ -22,8 +22,11 @@
 // "running", the time of the update and the process that writes it (pid, host, boot id, the process's start
 // time), so a reader can tell a live run from a killed one: only the end of the run writes "finished",
 // "failed" or "interrupted". A stop request (the CLI's SIGINT/SIGTERM handler sets RunOptions::stop_signal)
-// ends the run at the end of the current step: the frame and mass rows it owes, run.json "interrupted" with
-// the step and time reached. A write that fails (disk full) throws OutputError after recording "failed".
+// ends the run at the end of the current step: a checkpoint, the frame and mass rows it owes, run.json
+// "interrupted" with the step and time reached. A write that fails (disk full) throws OutputError after
+// recording "failed". Checkpoints (checkpoint.hpp) are also written every output.checkpoint_interval s of
+// wall time; RunOptions::resume continues a run from one, writing the rest of the series as the
+// uninterrupted run would have.
 #pragma once
 
 #include <csignal>
@@ -37,6 +40,8 @@
 
 namespace polydem {
 
+struct Checkpoint;  // checkpoint.hpp
+
 struct RunOptions {
   std::filesystem::path output_directory;
   bool overwrite = false;    // replace an earlier run's files in output_directory
@@ -48,6 +53,13 @@ struct RunOptions {
   // A flag set asynchronously (a signal handler) to the number of the signal that asks the run to stop;
   // the run stops at the end of the step in which it sees a non-zero value. nullptr: never asked.
   const volatile std::sig_atomic_t* stop_signal = nullptr;
+  // How the scene was loaded (the absolute scene file path and the overrides), recorded in checkpoints so
+  // that --resume can load it again.
+  std::string scene_file;
+  std::vector<std::string> scene_overrides;
+  // Continue the run in output_directory from this checkpoint (already checked against the solver's scene
+  // with check_checkpoint) instead of starting at t = 0; run() moves its state into the solver.
+  Checkpoint* resume = nullptr;
 };
 
 enum class StopReason { kEndTime, kFlowStopped, kHopperEmpty, kInterrupted };
@@ -110,5 +122,16 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log);
 BedRecord measure_bed(const Solver& solver);
 
 std::string hash_hex(std::uint64_t hash);
+
+// FNV-1a over the executable's bytes (computed once): identifies the binary a run came from even when its
+// version string and git commit are the same (a local rebuild). Empty when /proc/self/exe cannot be read.
+std::string binary_hash();
+// The version and the git commit this library was built from ("unknown" when the build did not know).
+std::string polydem_version();
+std::string git_commit();
+
+// Refuses (InputError) to resume the run in `directory` when its run.json says it has finished, or that
+// it is still running (its process is alive on this machine).
+void check_resumable(const std::filesystem::path& directory);
 
 }  // namespace polydem

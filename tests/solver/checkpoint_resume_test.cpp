@@ -1,0 +1,191 @@
+// Checkpoint and resume in the library: a solver stepped to some step, saved, read back into a new solver
+// (at another thread count) and stepped on must end in exactly the state of the solver that never stopped:
+// the same state hash and the same bytes of its whole checkpoint (bodies, every contact history, the
+// neighbour basis, the work counters). Spheres, a cluster (CLS3) and a polyhedron (PS3) through fill, the
+// moving gate, discharge and removal, as in determinism_test; and what a damaged or foreign checkpoint
+// gets: a clear refusal.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "polydem/checkpoint.hpp"
+#include "polydem/error.hpp"
+#include "test_scenes.hpp"
+
+namespace polydem {
+namespace {
+
+Scene shape_scene(const std::string& shape, double end_time) {
+  return test::design1({"particles.shape=" + shape, "fill.mass=0.15", "hopper.gate_open_start=0.02",
+                        "hopper.gate_open_end=0.05", "time.end_time=" + std::to_string(end_time)});
+}
+
+// A solver and where its neighbour lists were built, stepped together.
+struct Stepper {
+  Solver solver;
+  NeighbourTracker tracker;
+  Stepper(const Scene& scene, int threads) : solver(scene, threads) { tracker.observe(solver); }
+  void step_to(std::int64_t step) {
+    while (solver.world().step < step) {
+      solver.step();
+      tracker.observe(solver);
+    }
+  }
+  std::string checkpoint() const {
+    return encode_checkpoint(current_origin(solver.scene(), "scene.cfg", {}), solver, tracker.basis(),
+                             RunBookkeeping{});
+  }
+  // The checkpoint's bytes without the stage profile, which holds timings: the whole state to compare.
+  std::string state() {
+    const StageProfile kept = solver.profile();
+    solver.profile() = StageProfile{};
+    std::string bytes = checkpoint();
+    solver.profile() = kept;
+    return bytes;
+  }
+};
+
+struct ShapeCase {
+  std::string shape;
+  double end_time;
+  double checkpoint_time;
+};
+
+TEST(CheckpointResume, BitwiseForSpheresClustersAndPolyhedraAtOneAndTwoThreads) {
+  for (const ShapeCase& c :
+       {ShapeCase{"sphere", 0.25, 0.12}, ShapeCase{"cls3", 0.18, 0.09}, ShapeCase{"ps3", 0.18, 0.09}}) {
+    const Scene scene = shape_scene(c.shape, c.end_time);
+    const auto steps = static_cast<std::int64_t>(std::llround(c.end_time / scene.time_step));
+    Stepper reference(scene, 1);
+    reference.step_to(steps);
+    const std::uint64_t reference_hash = reference.solver.state_hash();
+    const std::string reference_state = reference.state();
+    ASSERT_GT(reference.solver.world().removed_count, 0) << c.shape << ": no body reached the sink";
+
+    // Checkpoints at a step with bodies already discharged, and at one (the first step after a rebuild,
+    // found by the tracker) where the neighbour basis is the current state, and where it is not.
+    const auto at = static_cast<std::int64_t>(std::llround(c.checkpoint_time / scene.time_step));
+    for (const auto& [write_threads, resume_threads] : {std::pair{2, 1}, std::pair{1, 2}}) {
+      for (const std::int64_t k : {at, at + 7}) {
+        Stepper writer(scene, write_threads);
+        writer.step_to(k);
+        Checkpoint saved = decode_checkpoint(writer.checkpoint(), "test");
+        check_checkpoint(saved, current_origin(scene, "scene.cfg", {}), scene, "test");
+        Stepper resumed(scene, resume_threads);
+        restore_checkpoint(resumed.solver, saved, resumed.tracker);
+        EXPECT_EQ(resumed.solver.world().step, k);
+        resumed.step_to(steps);
+        std::cout << c.shape << ": checkpoint at step " << k << " (" << write_threads
+                  << " threads), resumed at " << resume_threads
+                  << " threads: " << hash_hex(resumed.solver.state_hash()) << ", uninterrupted "
+                  << hash_hex(reference_hash) << "\n";
+        EXPECT_EQ(resumed.solver.state_hash(), reference_hash)
+            << c.shape << ", checkpoint at step " << k << ", written at " << write_threads << " threads";
+        EXPECT_TRUE(resumed.state() == reference_state) << c.shape << ": the whole state differs";
+      }
+    }
+  }
+}
+
+class CheckpointRefusal : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    scene_ = shape_scene("sphere", 0.25);
+    Stepper run(scene_, 1);
+    run.step_to(500);
+    bytes_ = run.checkpoint();
+  }
+  std::string refusal(const std::string& bytes) const {
+    try {
+      check_checkpoint(decode_checkpoint(bytes, "ckpt"), current_origin(scene_, "scene.cfg", {}), scene_,
+                       "ckpt");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  // The bytes with the header's length and checksum made right again, as a deliberate edit would.
+  static std::string reframed(std::string bytes) {
+    reseal_checkpoint(bytes);
+    return bytes;
+  }
+  Scene scene_;
+  std::string bytes_;
+};
+
+TEST_F(CheckpointRefusal, AWholeCheckpointIsAccepted) {
+  EXPECT_EQ(refusal(bytes_), "");
+}
+
+TEST_F(CheckpointRefusal, TruncatedAtAnyLength) {
+  for (const std::size_t length : {std::size_t{0}, std::size_t{5}, std::size_t{31}, std::size_t{32},
+                                   bytes_.size() / 2, bytes_.size() - 1}) {
+    const std::string why = refusal(bytes_.substr(0, length));
+    EXPECT_NE(why.find(length < 8 ? "not a polydem checkpoint" : "truncated"), std::string::npos)
+        << length << ": " << why;
+  }
+}
+
+TEST_F(CheckpointRefusal, OneFlippedBitIsCorrupt) {
+  for (const std::size_t at : {std::size_t{40}, bytes_.size() / 3, bytes_.size() - 1}) {
+    std::string bytes = bytes_;
+    bytes[at] ^= 0x10;
+    const std::string why = refusal(bytes);
+    EXPECT_NE(why.find("ckpt: corrupt checkpoint"), std::string::npos) << at << ": " << why;
+  }
+}
+
+TEST_F(CheckpointRefusal, AnotherFormatVersion) {
+  std::string bytes = bytes_;
+  bytes[8] = 99;
+  EXPECT_NE(refusal(bytes).find("format version 99; this binary reads version 1"), std::string::npos)
+      << refusal(bytes);
+}
+
+TEST_F(CheckpointRefusal, AnotherBinary) {
+  Checkpoint c = decode_checkpoint(bytes_, "ckpt");
+  CheckpointOrigin other = current_origin(scene_, "scene.cfg", {});
+  other.binary_hash = "0123456789abcdef";
+  try {
+    check_checkpoint(c, other, scene_, "ckpt");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("written by another binary"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(CheckpointRefusal, AnotherScene) {
+  const Scene other =
+      test::design1({"particles.shape=sphere", "fill.mass=0.15", "hopper.gate_open_start=0.02",
+                     "hopper.gate_open_end=0.05", "time.end_time=0.25", "fill.seed=7"});
+  try {
+    check_checkpoint(decode_checkpoint(bytes_, "ckpt"), current_origin(other, "scene.cfg", {}), other,
+                     "ckpt");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("written for another scene"), std::string::npos) << e.what();
+  }
+}
+
+// A checksum made right over edited contents: the parser and the checks against the scene still refuse
+// what does not fit, naming it, rather than crash.
+TEST_F(CheckpointRefusal, EditedContentsWithAValidChecksum) {
+  // Cut short inside the run section, length and checksum made to fit: the parser finds the end early.
+  const std::string cut = reframed(bytes_.substr(0, bytes_.size() - 100));
+  EXPECT_NE(refusal(cut).find("malformed checkpoint"), std::string::npos) << refusal(cut);
+  // Pair indices beyond the bodies.
+  Checkpoint c = decode_checkpoint(bytes_, "ckpt");
+  ASSERT_GT(c.world.contacts.sphere_sphere.size(), 0u);
+  c.world.contacts.sphere_sphere.b[0] = 100000;
+  try {
+    check_checkpoint(c, current_origin(scene_, "scene.cfg", {}), scene_, "ckpt");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not fit the scene: pair"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace polydem
