@@ -5,7 +5,7 @@
 #
 # Solver targets link only polydem and postproc targets only polydem_post: both libraries define a
 # polydem::InputError of their own, so no executable may link both.
-set(POLYDEM_FUZZ_SOLVER_TARGETS scene_file scene_override obj_mesh stl_mesh cluster_file)
+set(POLYDEM_FUZZ_SOLVER_TARGETS scene_file scene_override obj_mesh stl_mesh cluster_file checkpoint_file)
 set(POLYDEM_FUZZ_POST_TARGETS particle_frame mass_csv run_collection)
 
 if(NOT POLYDEM_FUZZ AND NOT POLYDEM_BUILD_TESTS)
@@ -30,6 +30,8 @@ foreach(target IN LISTS POLYDEM_FUZZ_SOLVER_TARGETS POLYDEM_FUZZ_POST_TARGETS)
   endif()
   if(target IN_LIST POLYDEM_FUZZ_SOLVER_TARGETS)
     target_link_libraries(${exe} PRIVATE polydem_fuzz_solver_checks)
+    # checkpoint_file loads the design-1 scenes its seeds were written for from the source tree.
+    target_compile_definitions(${exe} PRIVATE POLYDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   else()
     target_link_libraries(${exe} PRIVATE polydem_post polydem_fuzz_input)
   endif()
