@@ -7,7 +7,6 @@
 #include "mesh_check.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  if (polydem::fuzz::obj_hits_known_vtk_defect(polydem::fuzz::as_text(data, size))) return 0;
   polydem::fuzz::read_polyhedron(polydem::fuzz::write_input("shape.obj", data, size));
   return 0;
 }

@@ -6,13 +6,99 @@
 #include <vtkPolyData.h>
 #include <vtkSTLReader.h>
 
+#include <vtksys/SystemTools.hxx>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string_view>
 
 #include "polydem/error.hpp"
 
 namespace polydem {
+
+namespace {
+
+// VTK 9.2's readers trust what a file claims, so a few hostile files crash them or make them allocate
+// gigabytes (fuzz/README.md, Findings). These guards refuse such files, naming the line, before VTK
+// opens them.
+
+// vtkOBJReader reads through a null pointer for a face corner v/t/n whose texture or normal index has no
+// vt or vn line (`f 1/1` in a file without vertices; `f 1/3/1` with one vt frees with the wrong
+// deallocator). Every corner index must refer to a line above it, 1..count (OBJ's negative indices,
+// counted back, are refused too: our meshes do not use them, and it is not known what VTK does with them).
+void check_obj_face_indices(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text_stream;
+  text_stream << in.rdbuf();
+  const std::string text = text_stream.str();
+  long counts[3] = {0, 0, 0};  // v, vt, vn lines so far
+  const char* kinds[3] = {"vertex (v)", "texture coordinate (vt)", "normal (vn)"};
+  std::size_t start = 0;
+  for (int line_number = 1; start < text.size(); ++line_number) {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    std::string_view line(text.data() + start, end - start);
+    start = end + 1;
+    const std::size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string_view::npos) continue;
+    line.remove_prefix(first);
+    const std::string_view keyword = line.substr(0, line.find_first_of(" \t\r"));
+    if (keyword == "v") ++counts[0];
+    if (keyword == "vt") ++counts[1];
+    if (keyword == "vn") ++counts[2];
+    if (keyword != "f") continue;
+    line.remove_prefix(1);
+    while (true) {
+      const std::size_t at = line.find_first_not_of(" \t\r");
+      if (at == std::string_view::npos) break;
+      line.remove_prefix(at);
+      const std::string_view corner = line.substr(0, line.find_first_of(" \t\r"));
+      line.remove_prefix(corner.size());
+      std::size_t from = 0;
+      for (int part = 0; part < 3 && from <= corner.size(); ++part) {
+        const std::size_t slash = std::min(corner.find('/', from), corner.size());
+        const std::string index(corner.substr(from, slash - from));
+        from = slash + 1;
+        if (index.empty() && part > 0) continue;  // v//n: no texture coordinate
+        char* end_of_number = nullptr;
+        const long k = std::strtol(index.c_str(), &end_of_number, 10);
+        const bool number = !index.empty() && *end_of_number == '\0';
+        if (!number || k < 1 || k > counts[part])
+          throw InputError(path + ":" + std::to_string(line_number) + ": face corner '" +
+                           std::string(corner) + "' refers to " + kinds[part] + " " + index + ", but " +
+                           std::to_string(counts[part]) + " are defined above it");
+      }
+    }
+  }
+}
+
+// vtkSTLReader takes a file for binary when vtksys finds it is not text (whatever its first word: a
+// binary file may start with "solid"), and then allocates the triangle count of the header before reading.
+// Such a file must hold the 84-byte header and 50 bytes per triangle it claims.
+void check_binary_stl_size(const std::string& path) {
+  if (vtksys::SystemTools::DetectFileType(path.c_str()) == vtksys::SystemTools::FileTypeText) return;
+  const std::uintmax_t size = std::filesystem::file_size(path);
+  std::uint32_t triangles = 0;
+  if (size >= 84) {
+    std::ifstream in(path, std::ios::binary);
+    unsigned char count[4] = {0, 0, 0, 0};
+    in.seekg(80);
+    in.read(reinterpret_cast<char*>(count), 4);
+    triangles = count[0] | count[1] << 8 | count[2] << 16 | static_cast<std::uint32_t>(count[3]) << 24;
+  }
+  if (size < 84 || 84 + 50 * static_cast<std::uintmax_t>(triangles) > size)
+    throw InputError(path + ": binary STL file of " + std::to_string(size) +
+                     " bytes, but its header claims " + std::to_string(triangles) + " triangles (84 + 50 x " +
+                     std::to_string(triangles) + " = " +
+                     std::to_string(84 + 50 * static_cast<std::uintmax_t>(triangles)) +
+                     " bytes): truncated or not an STL file");
+}
+
+}  // namespace
 
 TriangleMesh read_triangle_mesh(const std::string& path, double scale) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": mesh file not found");
@@ -21,6 +107,7 @@ TriangleMesh read_triangle_mesh(const std::string& path, double scale) {
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   vtkSmartPointer<vtkPolyData> poly;
   if (ext == ".stl") {
+    check_binary_stl_size(path);
     vtkNew<vtkSTLReader> reader;
     // The STL reader merges points by default; callers weld themselves with a stated tolerance.
     reader->MergingOff();
@@ -28,6 +115,7 @@ TriangleMesh read_triangle_mesh(const std::string& path, double scale) {
     reader->Update();
     poly = reader->GetOutput();
   } else if (ext == ".obj") {
+    check_obj_face_indices(path);
     vtkNew<vtkOBJReader> reader;
     reader->SetFileName(path.c_str());
     reader->Update();

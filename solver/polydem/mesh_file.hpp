@@ -16,7 +16,9 @@ struct TriangleMesh {
 };
 
 // Throws InputError naming the file for a missing file, an unknown extension, a file without faces,
-// a non-positive scale or a face with fewer than three corners.
+// a non-positive scale or a face with fewer than three corners; and, before VTK reads the file, for an
+// OBJ face corner whose vertex, texture or normal index has no line to refer to, and a binary STL shorter
+// than the triangle count of its header (VTK's readers crash or allocate gigabytes on those).
 TriangleMesh read_triangle_mesh(const std::string& path, double scale = 1.0);
 
 }  // namespace polydem
