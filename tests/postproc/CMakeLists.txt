@@ -20,6 +20,11 @@ if(POLYDEM_SNAKEMAKE)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/study_quick_test.sh ${PROJECT_SOURCE_DIR}
                    $<TARGET_FILE:polydem-solve> $<TARGET_FILE:polydem-post> ${CMAKE_CURRENT_BINARY_DIR}/study_quick)
   set_tests_properties(StudyWorkflow.QuickSubsetThroughTheTables PROPERTIES LABELS study TIMEOUT 900)
+  # A killed run resumed from its checkpoint by the workflow (study/solve_run.sh), about half a minute.
+  add_test(NAME StudyWorkflow.KilledRunResumesFromItsCheckpoint
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/study_resume_test.sh ${PROJECT_SOURCE_DIR}
+                   $<TARGET_FILE:polydem-solve> $<TARGET_FILE:polydem-post> ${CMAKE_CURRENT_BINARY_DIR}/study_resume)
+  set_tests_properties(StudyWorkflow.KilledRunResumesFromItsCheckpoint PROPERTIES LABELS study TIMEOUT 900)
 else()
   message(STATUS "snakemake not found: the study workflow test is not registered")
 endif()
