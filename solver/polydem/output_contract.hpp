@@ -5,9 +5,13 @@
 // particles_NNNNNN.vtu  spheres and clusters: one point per sphere (per sub-sphere), VTK_VERTEX cells;
 //                       polyhedra: one VTK_POLYHEDRON cell per body on its world vertices (radius 0).
 //                       Per-point arrays below, body-level values repeated on every point of the body;
-//                       per-cell arrays id, velocity, vertical_velocity, angular_velocity.
+//                       per-cell arrays (the body's value on each of its cells: its vertex cells, or
+//                       its polyhedron cell) id, template, mass, orientation, velocity,
+//                       vertical_velocity, angular_velocity, force.
 // walls_NNNNNN.vtu      wall triangles at their pose at the frame time; cell array kWallId.
 // run.pvd               the collection: each frame's particle file (part 0) and wall file (part 1).
+// particles.pvd         the particle files alone, and walls.pvd the wall files alone (part 0 each), for
+// walls.pvd             ParaView: a filter on one does not see the other (FrameWriter::kParticlesPvdName).
 // mass.csv              the solver's high-rate record of the hopper probe, columns kMassCsvHeader.
 // run.json              status, provenance, summary (written by run.cpp; postproc's run_info reads it).
 // checkpoint.bin        the whole state, for --resume (checkpoint.hpp); removed when the run finishes.
