@@ -166,6 +166,25 @@ void Solver::step() {
   insert_due_bodies();  // not timed as a stage: its force evaluation is timed by its own stages
 }
 
+void Solver::restore(World world, NeighbourBasis basis, const std::array<ContactWork, kPairKindCount>& work) {
+  world_ = std::move(world);
+  World& w = world_;
+  // The rebuild reads positions, orientations, wall offsets and the poses made from them (the cluster
+  // sub-sphere gaps): build at the basis, posed there, then put the current state back and pose it.
+  auto swap_basis = [&] {
+    w.position.swap(basis.position);
+    w.orientation.swap(basis.orientation);
+    w.wall_offset.swap(basis.wall_offset);
+  };
+  assign_poses(w, scene_.templates);
+  swap_basis();
+  pose_bodies(w, scene_.templates, parallel_);
+  broad_phase_.rebuild(w, scene_.walls, scene_.templates, parallel_);
+  swap_basis();
+  pose_bodies(w, scene_.templates, parallel_);
+  work_ = work;
+}
+
 void Solver::evaluate_forces() {
   update_neighbours();
   collide();
