@@ -100,6 +100,10 @@ int run(const std::vector<std::string>& args) {
   option("3d", "also write zone_grid_3d.vti, cubic cells in x, y, z");
   option("out", po::value<std::string>()->value_name("DIR"), "output directory (default RUN_DIR/zones)");
   option("no-frames", "do not write the frame copies with the zone array");
+  option("allow-unfinished",
+         "analyse a run that did not finish (interrupted, failed or killed) over the frames it wrote, with a "
+         "warning; without it such a run is refused (exit 2). Not with --table: a study table takes finished "
+         "runs only");
   option("csv", po::value<std::string>()->value_name("OUT.csv"), "with --table: write the table as CSV");
   option("markdown", po::value<std::string>()->value_name("OUT.md"),
          "with --table: write the Markdown table to a file instead of printing it");
@@ -142,7 +146,7 @@ int run(const std::vector<std::string>& args) {
     throw RequestError("give either RUN_DIR or --table RESULTS_DIR (see polydem-post zones --help)");
   }
   if (table_mode) {
-    for (const char* single : {"out", "no-frames", "3d"}) {
+    for (const char* single : {"out", "no-frames", "3d", "allow-unfinished"}) {
       if (vm.count(single) != 0)
         throw RequestError(std::string("--") + single + " applies to one run, not --table");
     }
@@ -167,7 +171,13 @@ int run(const std::vector<std::string>& args) {
   const std::filesystem::path run_dir = vm["run-dir"].as<std::string>();
   if (!std::filesystem::is_directory(run_dir)) throw InputError(run_dir, "is not a directory");
   const ZoneRunInfo info = read_zone_run_info(run_dir);
-  require_finished(info);
+  if (vm.count("allow-unfinished") == 0) {
+    require_finished(info);
+  } else if (info.status != "finished") {
+    options.unfinished = UnfinishedRun::kAllow;
+    std::cerr << "polydem-post zones: warning: " << info.run_json.string() << " says status '" << info.status
+              << "': the run did not finish; the verdict covers the frames it wrote\n";
+  }
   const ZoneReport report = analyse_zones(run_dir, info, options);
   print_bands(report);
   std::cout << zones_result_line(report) << std::endl;

@@ -365,7 +365,7 @@ ZoneReport analyse_zone_frames(const std::vector<ZoneFrame>& frames, const ZoneH
 ZoneReport analyse_zones(const std::filesystem::path& run_dir, const ZoneRunInfo& info,
                          const ZoneOptions& options) {
   check_options(options);
-  const RunCollection collection = read_run_collection(run_dir);
+  const RunCollection collection = read_run_collection(run_dir, options.unfinished);
   const auto& entries = collection.particle_frames;
 
   // The default start needs the gate time, which the frames carry; the first frame is read for it.

@@ -25,6 +25,7 @@
 #include <string_view>
 #include <vector>
 
+#include "polydem_post/run_collection.hpp"
 #include "polydem_post/time_window.hpp"
 #include "polydem_post/zone_frame.hpp"
 #include "polydem_post/zone_run_info.hpp"
@@ -57,6 +58,7 @@ struct ZoneOptions {
   double no_flow_speed = 0.01;         // m/s: an orifice velocity below this is no flow
   double min_bodies = 100.0;           // mean bodies in the hopper per frame needed for any verdict
   bool grid_3d = false;                // also coarse-grain on cubic cells in x, y, z
+  UnfinishedRun unfinished = UnfinishedRun::kRefuse;  // kAllow: read the frames a stopped run wrote
 };
 
 // Cells of size cell_size from origin (the box's -x, -y corner in the orifice plane), nx * ny * nz of

@@ -87,7 +87,7 @@ void require_finished(const ZoneRunInfo& info) {
   if (info.status != "finished") {
     throw InputError(info.run_json, "status is '" + info.status +
                                         "': the run has not finished, so its frames are not those of a "
-                                        "complete run");
+                                        "complete run (pass --allow-unfinished to analyse them anyway)");
   }
 }
 

@@ -201,6 +201,35 @@ TEST_F(ZonesCommand, AnUnfinishedRunIsRefused) {
   EXPECT_FALSE(fs::exists(run_ / "zones"));
 }
 
+// --allow-unfinished analyses the frames such a run wrote, with a warning, and gives the same verdict
+// line as for the finished run (the frames are the same); with --table it is refused.
+TEST_F(ZonesCommand, AnUnfinishedRunIsAnalysedWithAllowUnfinished) {
+  const Outcome finished = zones(on_run({"--no-frames"}));
+  ASSERT_EQ(finished.exit_code, 0) << finished.err;
+  std::string json = read_text(run_ / "run.json");
+  const auto at = json.find("\"finished\"");
+  ASSERT_NE(at, std::string::npos);
+  json.replace(at, 10, "\"interrupted\"");
+  write_text(run_ / "run.json", json);
+  const Outcome refused = zones(on_run({"--no-frames"}));
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("--allow-unfinished"), std::string::npos) << refused.err;
+  const Outcome allowed = zones(on_run({"--no-frames", "--allow-unfinished"}));
+  EXPECT_EQ(allowed.exit_code, 0) << allowed.err;
+  EXPECT_NE(allowed.err.find("warning: " + (run_ / "run.json").string() + " says status 'interrupted'"),
+            std::string::npos)
+      << allowed.err;
+  const auto result_line = [](const std::string& out) {
+    const auto begin = out.find("zones result: ");
+    return begin == std::string::npos ? std::string() : out.substr(begin, out.find('\n', begin) - begin);
+  };
+  EXPECT_NE(result_line(finished.out), "");
+  EXPECT_EQ(result_line(allowed.out), result_line(finished.out));
+  const Outcome table = zones({"--table", run_.parent_path().string(), "--allow-unfinished"});
+  EXPECT_EQ(table.exit_code, 2);
+  EXPECT_NE(table.err.find("--allow-unfinished applies to one run"), std::string::npos) << table.err;
+}
+
 TEST_F(ZonesCommand, AMissingRunJsonIsNamed) {
   fs::remove(run_ / "run.json");
   const Outcome outcome = zones(on_run({}));
