@@ -36,7 +36,10 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Quat) == 4 * sizeof(d
 class Encoder {
  public:
   static constexpr bool kReading = false;
-  void bytes(void* data, std::size_t n) { out_.append(static_cast<const char*>(data), n); }
+  // An empty array's data() may be null, which memcpy and append must not see even for 0 bytes.
+  void bytes(void* data, std::size_t n) {
+    if (n != 0) out_.append(static_cast<const char*>(data), n);
+  }
   std::size_t count(std::size_t n, std::size_t) {
     std::uint64_t v = n;
     bytes(&v, sizeof v);
@@ -58,6 +61,7 @@ class Decoder {
   static constexpr bool kReading = true;
   Decoder(std::string_view data, const std::string& label) : data_(data), label_(label) {}
   void bytes(void* data, std::size_t n) {
+    if (n == 0) return;  // data may be null (an empty array)
     if (n > data_.size() - at_) fail("ends early");
     std::memcpy(data, data_.data() + at_, n);
     at_ += n;
