@@ -50,3 +50,4 @@ target_link_libraries(polydem-post PRIVATE polydem_post polydem_post_plot Boost:
 vtk_module_autoinit(TARGETS polydem_post_plot MODULES VTK::ChartsCore VTK::ViewsContext2D VTK::RenderingContext2D
                     VTK::RenderingContextOpenGL2 VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingFreeType
                     VTK::IOImage)
+install(TARGETS polydem-post RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -16,12 +16,16 @@
 #include <array>
 #include <boost/program_options.hpp>
 #include <charconv>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "polydem/atomic_file.hpp"
 #include "polydem/checkpoint.hpp"
@@ -57,6 +61,44 @@ void install_signal_handlers() {
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
 }
+
+// Prints `message` on stderr once a step has lasted `after` and is still going (loading a scene with a
+// cluster template computes the union's mass properties, about 4 s for CLS1); silent when the step ends
+// sooner, so a bad scene still ends in its one error line. finish() (or the destructor, when the step
+// throws) returns before the caller prints anything else.
+class SlowStepNotice {
+ public:
+  SlowStepNotice(std::string message, std::chrono::milliseconds after, bool enabled) {
+    if (!enabled) return;
+    worker_ = std::thread([this, message = std::move(message), after] {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (wake_.wait_for(lock, after, [this] { return done_; })) return;
+      std::cerr << message << std::flush;
+      printed_ = true;
+    });
+  }
+  SlowStepNotice(const SlowStepNotice&) = delete;
+  SlowStepNotice& operator=(const SlowStepNotice&) = delete;
+  ~SlowStepNotice() { finish(); }
+
+  // Ends the wait; true when the message was printed.
+  bool finish() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+    }
+    wake_.notify_all();
+    if (worker_.joinable()) worker_.join();
+    return printed_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool done_ = false;
+  bool printed_ = false;
+  std::thread worker_;
+};
 
 #ifndef POLYDEM_VERSION
 #define POLYDEM_VERSION "unknown"
@@ -237,7 +279,15 @@ int main(int argc, char** argv) {
     }
     options.scene_file = fs::absolute(scene_path).string();
     options.scene_overrides = overrides;
+    const auto load_start = std::chrono::steady_clock::now();
+    SlowStepNotice loading("polydem-solve: loading " + scene_path +
+                               " (a cluster template's mass properties or a large fill take seconds) ...\n",
+                           std::chrono::milliseconds(1000), !quiet);
     polydem::Scene scene = polydem::load_scene(scene_path, overrides);
+    if (loading.finish())
+      std::cerr << "polydem-solve: scene loaded in "
+                << std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count()
+                << " s\n";
     if (checkpoint)
       polydem::check_checkpoint(*checkpoint, polydem::current_origin(scene, options.scene_file, overrides),
                                 scene, checkpoint_file.string());

@@ -17,6 +17,7 @@
 #include "polydem/error.hpp"
 #include "polydem/fill.hpp"
 #include "polydem/hopper_geometry.hpp"
+#include "polydem/shipped_data.hpp"
 
 namespace polydem {
 
@@ -135,7 +136,9 @@ const std::vector<KeySpec>& key_specs() {
         "radius: the sphere inscribed in the polyhedron, reading B; the cube then has edge d)"},
        KeyType::kText},
       {{"particles.mesh_dir", "../meshes", "",
-        "where the named shapes (cls1, ...) live, relative to the scene file"},
+        "where the named shapes (cls1, ...) live, relative to the scene file; left at its default, a "
+        "directory without the shape's file is followed by the installed meshes (share/polydem/meshes "
+        "beside the binary, then the install prefix's) and the source tree's meshes/"},
        KeyType::kText},
       {{"particles.shape_scale", "1.0", "-",
         "factor applied to template coordinates (clusters, polyhedra), > 0"},
@@ -380,6 +383,11 @@ class Values {
     throw InputError(where(key) + ": " + message);
   }
   const std::string& raw(const std::string& key) const { return values_.at(key); }
+  // True when no file and no --set wrote the key.
+  bool is_default(const std::string& key) const {
+    const Origin& o = origins_.at(key);
+    return o.line == 0 && !o.override;
+  }
   // A path written as the value of `key`, resolved against the directory of the file that wrote it.
   std::filesystem::path path(const std::string& key, const std::filesystem::path& value) const {
     if (value.empty() || value.is_absolute()) return value;
@@ -597,6 +605,27 @@ ShapeTemplate load_cluster_template(const std::string& path, const std::string& 
   return t;
 }
 
+// The file of a shipped shape (cls1.clu, cube.obj, ...): in particles.mesh_dir; when that key was left at
+// its default and the directory lacks the file, in the shipped mesh directories (shipped_data.hpp), so a
+// scene copied out of hoppers/ still finds them. A directory written in the scene is taken at its word.
+std::filesystem::path shipped_shape_file(const Values& v, const std::string& file_name) {
+  namespace fs = std::filesystem;
+  const fs::path first = v.path("particles.mesh_dir", v.raw("particles.mesh_dir")) / file_name;
+  std::error_code error;
+  if (fs::is_regular_file(first, error)) return first;
+  if (!v.is_default("particles.mesh_dir"))
+    v.fail("particles.mesh_dir", first.lexically_normal().string() +
+                                     " does not exist (the key names the directory of polydem's shipped shapes; "
+                                     "left out, the installed ones are found)");
+  std::string tried = first.parent_path().lexically_normal().string();
+  for (const fs::path& dir : shipped_mesh_dirs()) {
+    if (fs::is_regular_file(dir / file_name, error)) return dir / file_name;
+    tried += ", " + dir.string();
+  }
+  v.fail("particles.shape", "the shipped shape file " + file_name + " is in none of " + tried +
+                                "; set particles.mesh_dir to the directory that holds polydem's meshes/");
+}
+
 Scene build_scene(const Values& v, const std::string& label) {
   Scene scene;
   scene.source = label;
@@ -660,7 +689,7 @@ Scene build_scene(const Values& v, const std::string& label) {
   } else if (shape == "cls1" || shape == "cls2" || shape == "cls3" || shape == "cluster") {
     const std::filesystem::path file =
         shape == "cluster" ? v.path("particles.shape_file", v.raw("particles.shape_file"))
-                           : v.path("particles.mesh_dir", v.raw("particles.mesh_dir")) / (shape + ".clu");
+                           : shipped_shape_file(v, shape + ".clu");
     if (file.empty()) v.fail("particles.shape_file", "shape = cluster needs a template file");
     scene.input_files.push_back(file.string());
     try {
@@ -674,7 +703,7 @@ Scene build_scene(const Values& v, const std::string& label) {
     const std::string mesh = shape == "ps3" ? "cube.obj" : shape + ".obj";
     const std::filesystem::path file = shape == "polyhedron"
                                            ? v.path("particles.shape_file", v.raw("particles.shape_file"))
-                                           : v.path("particles.mesh_dir", v.raw("particles.mesh_dir")) / mesh;
+                                           : shipped_shape_file(v, mesh);
     if (file.empty()) v.fail("particles.shape_file", "shape = polyhedron needs a mesh file");
     scene.input_files.push_back(file.string());
     const std::string sizing = v.raw("particles.sizing");

@@ -17,3 +17,7 @@ foreach(name IN LISTS POLYDEM_SOLVER_TESTS)
                              POLYDEM_SOLVE_BIN="$<TARGET_FILE:polydem-solve>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+# cmake --install and the installed solver finding its shapes from a relocated prefix (a few seconds).
+add_test(NAME Install.RelocatedToolsFindTheShippedShapes
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_check)
+set_tests_properties(Install.RelocatedToolsFindTheShippedShapes PROPERTIES TIMEOUT 300)

@@ -349,6 +349,30 @@ TEST(SceneLoader, PathsResolveAgainstTheFileThatWroteThem) {
       << load_error(top, {"particles.mesh_dir=elsewhere"});
 }
 
+// A scene copied out of hoppers/ (with its base file) has no ../meshes beside it: the named shapes are
+// then found among the shipped meshes (here the source tree's, which this build knows), while a
+// mesh_dir written in the scene is taken at its word and its error names the key.
+TEST(SceneLoader, ACopiedSceneFindsTheShippedShapes) {
+  SceneDir dir("copied");
+  const std::string hoppers = std::string(POLYDEM_SOURCE_DIR) + "/hoppers/";
+  dir.write("hoehner2012.cfg", file_text(hoppers + "hoehner2012.cfg"));
+  const std::string design = dir.write("design3.cfg", file_text(hoppers + "design3.cfg"));
+  ASSERT_FALSE(fs::exists(dir.path().parent_path() / "meshes" / "cube.obj"));
+  for (const auto& [shape, file] : {std::pair<std::string, std::string>{"ps3", "cube.obj"}, {"cls2", "cls2.clu"}}) {
+    const Scene s = load_scene(design, {"particles.shape=" + shape, "fill.mass=0.2"});
+    ASSERT_FALSE(s.templates.empty()) << shape;
+    EXPECT_EQ(fs::path(s.input_files.back()).filename(), file) << shape;
+    EXPECT_TRUE(fs::exists(s.input_files.back())) << s.input_files.back();
+  }
+  const std::string written = dir.write("mine.cfg", "include = design3.cfg\n[particles]\nshape = ps3\nmesh_dir = shapes\n");
+  const std::string error = load_error(written);
+  EXPECT_EQ(error.rfind(written + ":4: particles.mesh_dir: " + (dir.path() / "shapes/cube.obj").string() +
+                            " does not exist",
+                        0),
+            0u)
+      << error;
+}
+
 TEST(SceneLoader, SquareOrificeIsOneKey) {
   const std::string design2 = std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design2.cfg";
   const Scene four = load_scene(design2, {"fill.mass=1", "hopper.orifice_side=0.1"});
