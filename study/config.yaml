@@ -37,4 +37,4 @@ threads_per_run: 1
 speeds: study/speeds.json
 alive_fraction: 0.1
 two_thread_speedup: 1.0            # of a 2-thread run over a 1-thread run (bench_threads.sh)
-cores: 2                           # for the estimate only; snakemake's --cores decides
+cores: 2                           # for the estimate when snakemake does not say (its --cores wins)
