@@ -10,8 +10,25 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <memory>
+#include <thread>
+#include <vector>
+
+// ThreadSanitizer sees only instrumented code, and Debian's libtbb is not: the hand-off of a range to a
+// worker (task spawn and steal) and the wait for it happen inside the library, so TSan reports TBB's own
+// task objects and every value a loop body reads from its caller as races. Under TSan (the tsan preset)
+// parallel_for therefore runs its chunks on std::threads it starts and joins, which TSan understands; what
+// it checks is what matters here, that concurrent bodies write only their own slots.
+#if defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define POLYDEM_FORK_JOIN_THREADS 1
+#endif
+#endif
+#if defined(__SANITIZE_THREAD__)
+#define POLYDEM_FORK_JOIN_THREADS 1
+#endif
 
 namespace polydem {
 
@@ -29,8 +46,19 @@ class Parallelism {
       body(std::size_t{0}, n);
       return;
     }
+#ifdef POLYDEM_FORK_JOIN_THREADS
+    const std::size_t workers = threads_ > 0 ? static_cast<std::size_t>(threads_)
+                                             : std::max(1u, std::thread::hardware_concurrency());
+    const std::size_t chunks = std::min(workers, (n + grain - 1) / grain);
+    std::vector<std::thread> started;
+    for (std::size_t c = 1; c < chunks; ++c)
+      started.emplace_back([&body, c, chunks, n] { body(n * c / chunks, n * (c + 1) / chunks); });
+    body(std::size_t{0}, n / chunks);
+    for (std::thread& t : started) t.join();
+#else
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
                       [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); });
+#endif
   }
 
  private:
