@@ -64,6 +64,12 @@ if(GIT_FOUND)
 endif()
 target_compile_definitions(polydem-solve PRIVATE POLYDEM_VERSION="${PROJECT_VERSION}"
                            POLYDEM_GIT_COMMIT="${POLYDEM_GIT_COMMIT}")
+# The same commit in run.json's provenance and the checkpoint header (run.cpp), set on that one file so a
+# new commit recompiles it alone.
+if(POLYDEM_GIT_COMMIT)
+  set_property(SOURCE ${PROJECT_SOURCE_DIR}/solver/polydem/run.cpp DIRECTORY ${PROJECT_SOURCE_DIR}/solver
+               APPEND PROPERTY COMPILE_DEFINITIONS POLYDEM_GIT_COMMIT="${POLYDEM_GIT_COMMIT}")
+endif()
 
 if(POLYDEM_BUILD_TESTS)
   enable_testing()

@@ -87,6 +87,17 @@ TEST_F(SolveCli, VersionPrintsTheProjectVersionAndCommit) {
   }
 }
 
+// run.json's provenance names the commit --version prints (the library used to record "unknown").
+TEST_F(SolveCli, RunJsonRecordsTheCommitVersionPrints) {
+  const SolveResult version = solve("--version");
+  std::smatch match;
+  const std::regex commit(R"(\(git ([0-9a-f]{12}) when)");
+  const std::string expected =
+      std::regex_search(version.out, match, commit) ? "\"" + match[1].str() + "\"" : "\"unknown\"";
+  ASSERT_EQ(solve(kTiny + " --quiet --out " + run_dir().string()).exit_code, 0);
+  EXPECT_EQ(json_value(read_text(run_dir() / "run.json"), "git_commit"), expected);
+}
+
 TEST_F(SolveCli, HelpDocumentsVersionAndEveryExitCode) {
   const SolveResult result = solve("--help");
   EXPECT_EQ(result.exit_code, 0);
