@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -58,15 +59,25 @@ void check_obj_face_indices(const std::string& path) {
       line.remove_prefix(at);
       const std::string_view corner = line.substr(0, line.find_first_of(" \t\r"));
       line.remove_prefix(corner.size());
-      std::size_t from = 0;
-      for (int part = 0; part < 3 && from <= corner.size(); ++part) {
+      // The four forms OBJ has: v, v/t, v/t/n, v//n. Anything else (a trailing slash as in `4/`, a
+      // fourth part) VTK reads past the end of its arrays.
+      std::vector<std::string> parts;
+      for (std::size_t from = 0;;) {
         const std::size_t slash = std::min(corner.find('/', from), corner.size());
-        const std::string index(corner.substr(from, slash - from));
+        parts.emplace_back(corner.substr(from, slash - from));
+        if (slash == corner.size()) break;
         from = slash + 1;
-        if (index.empty() && part > 0) continue;  // v//n: no texture coordinate
+      }
+      const bool form = parts.size() <= 3 && !parts[0].empty() && !parts.back().empty();
+      if (!form)
+        throw InputError(path + ":" + std::to_string(line_number) + ": face corner '" + std::string(corner) +
+                         "' is not of the form v, v/t, v/t/n or v//n");
+      for (std::size_t part = 0; part < parts.size(); ++part) {
+        const std::string& index = parts[part];
+        if (index.empty()) continue;  // v//n: no texture coordinate
         char* end_of_number = nullptr;
         const long k = std::strtol(index.c_str(), &end_of_number, 10);
-        const bool number = !index.empty() && *end_of_number == '\0';
+        const bool number = *end_of_number == '\0';
         if (!number || k < 1 || k > counts[part])
           throw InputError(path + ":" + std::to_string(line_number) + ": face corner '" +
                            std::string(corner) + "' refers to " + kinds[part] + " " + index + ", but " +

@@ -85,6 +85,20 @@ TEST_F(MeshFile, AnObjTextureIndexBeyondItsVtLinesIsRefused) {
       << refusal(negative);
 }
 
+// The fuzzer's second vtkOBJReader SEGV (fuzz/README.md, Findings): `f 37 4/ 38` in the PS1 mesh, a corner
+// with a slash and nothing after it. Only v, v/t, v/t/n and v//n pass.
+TEST_F(MeshFile, AnObjCornerThatIsNoneOfTheFourFormsIsRefused) {
+  const std::string path = kSource + "/fuzz/crashes/obj_mesh/vtk-segv-corner-with-trailing-slash.obj";
+  EXPECT_NE(refusal(path).find(":107: face corner '4/' is not of the form v, v/t, v/t/n or v//n"),
+            std::string::npos)
+      << refusal(path);
+  const std::string vertices = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n";
+  for (const std::string corner : {"2/", "2/1/", "2/1/1/1", "/1", "2//"}) {
+    const std::string file = write("form.obj", vertices + "f 1 " + corner + " 3\n");
+    EXPECT_EQ(refusal(file), file + ":6: face corner '" + corner + "' is not of the form v, v/t, v/t/n or v//n");
+  }
+}
+
 // (VTK reads one corner form per file: a face in another form is skipped with a warning.)
 TEST_F(MeshFile, ObjCornersThatExistRead) {
   const std::string vertices = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvt 1 0\nvn 0 0 1\n";
