@@ -6,14 +6,19 @@
 # Exits 1 if any target crashed, hung, leaked or broke a check; the input is then in
 # build-fuzz/artifacts/TARGET/ (see fuzz/README.md for what to do with it). A campaign on a target with
 # a known finding in code we cannot fix here (fuzz/crashes/) passes --keep-going: libFuzzer then runs
-# in fork mode, saves every finding and carries on.
+# in fork mode, saves every finding and carries on. --runs N [--seed S] instead fuzzes each target for N
+# executions from the committed seeds alone (a fresh working corpus) with libFuzzer's seed S: a budget
+# that does not depend on the machine's speed, as CI wants. (Two such runs still differ a little:
+# libFuzzer's coverage feedback is not deterministic with these harnesses.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 usage() {
-  echo "usage: scripts/fuzz.sh [--seconds N] [--keep-going] [--list] [TARGET...]   (default: every target, 10 s each)"
+  echo "usage: scripts/fuzz.sh [--seconds N | --runs N [--seed S]] [--keep-going] [--list] [TARGET...]   (default: every target, 10 s each)"
 }
 seconds=10
+runs=0
+seed=1
 keep_going=0
 targets=()
 while [ $# -gt 0 ]; do
@@ -21,6 +26,11 @@ while [ $# -gt 0 ]; do
     --seconds)
       [ $# -ge 2 ] && [[ "$2" =~ ^[1-9][0-9]*$ ]] || { echo "scripts/fuzz.sh: --seconds needs a positive integer" >&2; exit 2; }
       seconds=$2
+      shift 2
+      ;;
+    --runs | --seed)
+      [ $# -ge 2 ] && [[ "$2" =~ ^[1-9][0-9]*$ ]] || { echo "scripts/fuzz.sh: $1 needs a positive integer" >&2; exit 2; }
+      if [ "$1" = --runs ]; then runs=$2; else seed=$2; fi
       shift 2
       ;;
     --keep-going)
@@ -74,7 +84,13 @@ for target in "${targets[@]}"; do
   stamp=$(mktemp)
   # -timeout: an input taking 30 s is a hang; -rss_limit_mb: 2 GiB is an out-of-memory finding.
   set +e
-  "build-fuzz/fuzz/fuzz-$target" "${mode[@]}" -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 \
+  budget=(-max_total_time="$seconds")
+  if [ "$runs" -gt 0 ]; then
+    # A fixed budget from the committed seeds alone: an earlier run's corpus would change the inputs.
+    rm -rf "$work" && mkdir -p "$work"
+    budget=(-runs="$runs" -seed="$seed")
+  fi
+  "build-fuzz/fuzz/fuzz-$target" "${mode[@]}" "${budget[@]}" -timeout=30 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$artifacts" "${dict[@]}" "$work" "fuzz/corpus/$target" \
     >"$log" 2>&1 &
   pid=$!
