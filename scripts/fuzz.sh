@@ -17,7 +17,7 @@ usage() {
   echo "usage: scripts/fuzz.sh [--seconds N | --runs N [--seed S]] [--keep-going] [--list] [TARGET...]   (default: every target, 10 s each)"
 }
 seconds=10
-runs=0
+fixed_runs=0
 seed=1
 keep_going=0
 targets=()
@@ -30,7 +30,7 @@ while [ $# -gt 0 ]; do
       ;;
     --runs | --seed)
       [ $# -ge 2 ] && [[ "$2" =~ ^[1-9][0-9]*$ ]] || { echo "scripts/fuzz.sh: $1 needs a positive integer" >&2; exit 2; }
-      if [ "$1" = --runs ]; then runs=$2; else seed=$2; fi
+      if [ "$1" = --runs ]; then fixed_runs=$2; else seed=$2; fi
       shift 2
       ;;
     --keep-going)
@@ -85,10 +85,10 @@ for target in "${targets[@]}"; do
   # -timeout: an input taking 30 s is a hang; -rss_limit_mb: 2 GiB is an out-of-memory finding.
   set +e
   budget=(-max_total_time="$seconds")
-  if [ "$runs" -gt 0 ]; then
+  if [ "$fixed_runs" -gt 0 ]; then
     # A fixed budget from the committed seeds alone: an earlier run's corpus would change the inputs.
     rm -rf "$work" && mkdir -p "$work"
-    budget=(-runs="$runs" -seed="$seed")
+    budget=(-runs="$fixed_runs" -seed="$seed")
   fi
   "build-fuzz/fuzz/fuzz-$target" "${mode[@]}" "${budget[@]}" -timeout=30 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$artifacts" "${dict[@]}" "$work" "fuzz/corpus/$target" \
