@@ -62,10 +62,9 @@ if(GIT_FOUND)
   execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                   OUTPUT_VARIABLE POLYDEM_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 endif()
-target_compile_definitions(polydem-solve PRIVATE POLYDEM_VERSION="${PROJECT_VERSION}"
-                           POLYDEM_GIT_COMMIT="${POLYDEM_GIT_COMMIT}")
-# The same commit in run.json's provenance and the checkpoint header (run.cpp), set on that one file so a
-# new commit recompiles it alone.
+target_compile_definitions(polydem-solve PRIVATE POLYDEM_VERSION="${PROJECT_VERSION}")
+# The commit is compiled into run.cpp alone (polydem::git_commit(): --version, run.json's provenance and
+# the checkpoint header), so a new commit recompiles one file.
 if(POLYDEM_GIT_COMMIT)
   set_property(SOURCE ${PROJECT_SOURCE_DIR}/solver/polydem/run.cpp DIRECTORY ${PROJECT_SOURCE_DIR}/solver
                APPEND PROPERTY COMPILE_DEFINITIONS POLYDEM_GIT_COMMIT="${POLYDEM_GIT_COMMIT}")

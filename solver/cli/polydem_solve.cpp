@@ -63,7 +63,7 @@ void install_signal_handlers() {
 }
 
 // Prints `message` on stderr once a step has lasted `after` and is still going (loading a scene with a
-// cluster template computes the union's mass properties, about 4 s for CLS1); silent when the step ends
+// cluster template computes the union's mass properties, 1.7 s for CLS1 here); silent when the step ends
 // sooner, so a bad scene still ends in its one error line. finish() (or the destructor, when the step
 // throws) returns before the caller prints anything else.
 class SlowStepNotice {
@@ -102,9 +102,6 @@ class SlowStepNotice {
 
 #ifndef POLYDEM_VERSION
 #define POLYDEM_VERSION "unknown"
-#endif
-#ifndef POLYDEM_GIT_COMMIT
-#define POLYDEM_GIT_COMMIT ""
 #endif
 
 const char* kUsage = R"(Usage: polydem-solve SCENE.cfg [options]
@@ -151,9 +148,10 @@ std::string exact_text(double value) {
 }
 
 std::string version_text() {
-  const std::string commit = POLYDEM_GIT_COMMIT;
+  const std::string commit = polydem::git_commit();  // the one run.json and checkpoints record
   return std::string("polydem-solve ") + POLYDEM_VERSION +
-         (commit.empty() ? " (git commit unknown)" : " (git " + commit + " when the build was configured)");
+         (commit == "unknown" ? " (git commit unknown)"
+                              : " (git " + commit + " when the build was configured)");
 }
 
 }  // namespace

@@ -47,8 +47,8 @@ class Parallelism {
       return;
     }
 #ifdef POLYDEM_FORK_JOIN_THREADS
-    const std::size_t workers = threads_ > 0 ? static_cast<std::size_t>(threads_)
-                                             : std::max(1u, std::thread::hardware_concurrency());
+    const std::size_t workers =
+        threads_ > 0 ? static_cast<std::size_t>(threads_) : std::max(1u, std::thread::hardware_concurrency());
     const std::size_t chunks = std::min(workers, (n + grain - 1) / grain);
     std::vector<std::thread> started;
     for (std::size_t c = 1; c < chunks; ++c)

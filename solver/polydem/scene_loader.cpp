@@ -614,9 +614,10 @@ std::filesystem::path shipped_shape_file(const Values& v, const std::string& fil
   std::error_code error;
   if (fs::is_regular_file(first, error)) return first;
   if (!v.is_default("particles.mesh_dir"))
-    v.fail("particles.mesh_dir", first.lexically_normal().string() +
-                                     " does not exist (the key names the directory of polydem's shipped shapes; "
-                                     "left out, the installed ones are found)");
+    v.fail("particles.mesh_dir",
+           first.lexically_normal().string() +
+               " does not exist (the key names the directory of polydem's shipped shapes; "
+               "left out, the installed ones are found)");
   std::string tried = first.parent_path().lexically_normal().string();
   for (const fs::path& dir : shipped_mesh_dirs()) {
     if (fs::is_regular_file(dir / file_name, error)) return dir / file_name;
@@ -687,9 +688,9 @@ Scene build_scene(const Values& v, const std::string& label) {
   if (shape == "sphere") {
     scene.templates.push_back(make_sphere_template("sphere", diameter / 2.0, density));
   } else if (shape == "cls1" || shape == "cls2" || shape == "cls3" || shape == "cluster") {
-    const std::filesystem::path file =
-        shape == "cluster" ? v.path("particles.shape_file", v.raw("particles.shape_file"))
-                           : shipped_shape_file(v, shape + ".clu");
+    const std::filesystem::path file = shape == "cluster"
+                                           ? v.path("particles.shape_file", v.raw("particles.shape_file"))
+                                           : shipped_shape_file(v, shape + ".clu");
     if (file.empty()) v.fail("particles.shape_file", "shape = cluster needs a template file");
     scene.input_files.push_back(file.string());
     try {

@@ -47,6 +47,16 @@ struct Stepper {
   }
 };
 
+// Steps a solver at `write_threads` to `step`, writes its checkpoint and restores it into `resumed`,
+// after the checks polydem-solve --resume makes.
+void resume_from_checkpoint(Stepper& resumed, const Scene& scene, std::int64_t step, int write_threads) {
+  Stepper writer(scene, write_threads);
+  writer.step_to(step);
+  Checkpoint saved = decode_checkpoint(writer.checkpoint(), "test");
+  check_checkpoint(saved, current_origin(scene, "scene.cfg", {}), scene, "test");
+  restore_checkpoint(resumed.solver, saved, resumed.tracker);
+}
+
 struct ShapeCase {
   std::string shape;
   double end_time;
@@ -69,12 +79,8 @@ TEST(CheckpointResume, BitwiseForSpheresClustersAndPolyhedraAtOneAndTwoThreads) 
     const auto at = static_cast<std::int64_t>(std::llround(c.checkpoint_time / scene.time_step));
     for (const auto& [write_threads, resume_threads] : {std::pair{2, 1}, std::pair{1, 2}}) {
       for (const std::int64_t k : {at, at + 7}) {
-        Stepper writer(scene, write_threads);
-        writer.step_to(k);
-        Checkpoint saved = decode_checkpoint(writer.checkpoint(), "test");
-        check_checkpoint(saved, current_origin(scene, "scene.cfg", {}), scene, "test");
         Stepper resumed(scene, resume_threads);
-        restore_checkpoint(resumed.solver, saved, resumed.tracker);
+        resume_from_checkpoint(resumed, scene, k, write_threads);
         EXPECT_EQ(resumed.solver.world().step, k);
         resumed.step_to(steps);
         std::cout << c.shape << ": checkpoint at step " << k << " (" << write_threads
@@ -93,31 +99,29 @@ TEST(CheckpointResume, BitwiseForSpheresClustersAndPolyhedraAtOneAndTwoThreads) 
 // asleep flags are body arrays of the registry), and the gate that opens after it wakes them; the resumed
 // run must end as the uninterrupted one, at either thread count.
 TEST(CheckpointResume, BitwiseWithSleepingBodies) {
-  const Scene scene = test::design1({"particles.shape=sphere", "fill.mass=0.15", "world.sleep=on",
-                                     "hopper.gate_open_start=0.3", "hopper.gate_open_end=0.33",
-                                     "time.end_time=0.6"});
+  const Scene scene =
+      test::design1({"particles.shape=sphere", "fill.mass=0.15", "world.sleep=on",
+                     "hopper.gate_open_start=0.3", "hopper.gate_open_end=0.33", "time.end_time=0.6"});
   const auto steps = static_cast<std::int64_t>(std::llround(0.6 / scene.time_step));
   const auto at = static_cast<std::int64_t>(std::llround(0.28 / scene.time_step));
   Stepper reference(scene, 1);
   reference.step_to(at);
   std::size_t asleep_at_checkpoint = 0;
   for (const std::uint8_t a : reference.solver.world().asleep) asleep_at_checkpoint += a;
-  ASSERT_GT(asleep_at_checkpoint, 0u) << "no body asleep when the checkpoint is written: the case tests nothing";
+  ASSERT_GT(asleep_at_checkpoint, 0u)
+      << "no body asleep when the checkpoint is written: the case tests nothing";
   reference.step_to(steps);
   ASSERT_GT(reference.solver.world().removed_count, 0) << "the gate did not wake and drain the bed";
   const std::uint64_t reference_hash = reference.solver.state_hash();
   const std::string reference_state = reference.state();
   for (const auto& [write_threads, resume_threads] : {std::pair{2, 1}, std::pair{1, 2}}) {
-    Stepper writer(scene, write_threads);
-    writer.step_to(at);
-    Checkpoint saved = decode_checkpoint(writer.checkpoint(), "test");
-    check_checkpoint(saved, current_origin(scene, "scene.cfg", {}), scene, "test");
     Stepper resumed(scene, resume_threads);
-    restore_checkpoint(resumed.solver, saved, resumed.tracker);
+    resume_from_checkpoint(resumed, scene, at, write_threads);
     resumed.step_to(steps);
-    std::cout << "sphere, sleep on, " << asleep_at_checkpoint << " asleep at step " << at << " (" << write_threads
-              << " threads), resumed at " << resume_threads << ": " << hash_hex(resumed.solver.state_hash())
-              << ", uninterrupted " << hash_hex(reference_hash) << "\n";
+    std::cout << "sphere, sleep on, " << asleep_at_checkpoint << " asleep at step " << at << " ("
+              << write_threads << " threads), resumed at " << resume_threads << ": "
+              << hash_hex(resumed.solver.state_hash()) << ", uninterrupted " << hash_hex(reference_hash)
+              << "\n";
     EXPECT_EQ(resumed.solver.state_hash(), reference_hash) << "written at " << write_threads << " threads";
     EXPECT_TRUE(resumed.state() == reference_state) << "the whole state differs";
   }

@@ -95,7 +95,8 @@ TEST_F(MeshFile, AnObjCornerThatIsNoneOfTheFourFormsIsRefused) {
   const std::string vertices = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n";
   for (const std::string corner : {"2/", "2/1/", "2/1/1/1", "/1", "2//"}) {
     const std::string file = write("form.obj", vertices + "f 1 " + corner + " 3\n");
-    EXPECT_EQ(refusal(file), file + ":6: face corner '" + corner + "' is not of the form v, v/t, v/t/n or v//n");
+    EXPECT_EQ(refusal(file),
+              file + ":6: face corner '" + corner + "' is not of the form v, v/t, v/t/n or v//n");
   }
 }
 

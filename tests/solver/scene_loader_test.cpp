@@ -358,13 +358,15 @@ TEST(SceneLoader, ACopiedSceneFindsTheShippedShapes) {
   dir.write("hoehner2012.cfg", file_text(hoppers + "hoehner2012.cfg"));
   const std::string design = dir.write("design3.cfg", file_text(hoppers + "design3.cfg"));
   ASSERT_FALSE(fs::exists(dir.path().parent_path() / "meshes" / "cube.obj"));
-  for (const auto& [shape, file] : {std::pair<std::string, std::string>{"ps3", "cube.obj"}, {"cls2", "cls2.clu"}}) {
+  for (const auto& [shape, file] :
+       {std::pair<std::string, std::string>{"ps3", "cube.obj"}, {"cls2", "cls2.clu"}}) {
     const Scene s = load_scene(design, {"particles.shape=" + shape, "fill.mass=0.2"});
     ASSERT_FALSE(s.templates.empty()) << shape;
     EXPECT_EQ(fs::path(s.input_files.back()).filename(), file) << shape;
     EXPECT_TRUE(fs::exists(s.input_files.back())) << s.input_files.back();
   }
-  const std::string written = dir.write("mine.cfg", "include = design3.cfg\n[particles]\nshape = ps3\nmesh_dir = shapes\n");
+  const std::string written =
+      dir.write("mine.cfg", "include = design3.cfg\n[particles]\nshape = ps3\nmesh_dir = shapes\n");
   const std::string error = load_error(written);
   EXPECT_EQ(error.rfind(written + ":4: particles.mesh_dir: " + (dir.path() / "shapes/cube.obj").string() +
                             " does not exist",
