@@ -368,6 +368,26 @@ State fcp_round(const Search& search, const State& cur, const Vec3& shift) {
   return best;
 }
 
+// Whether the ball of `radius` about x (world) lies inside the view's solid: x at least radius, plus
+// twice the face flatness, inside every face plane, less `slack`.
+bool ball_inside(const PolyhedronView& v, const Vec3& x, double radius, double slack) {
+  const Vec3 local = v.rotation.transpose() * (x - v.position);
+  const double need = radius + 2.0 * v.shape->face_flatness() - slack;
+  for (const PolyhedronFace& f : v.shape->faces())
+    if (!(f.offset - f.normal.dot(local) >= need)) return false;
+  return true;
+}
+
+// The inscribed-ball certificate (rationale): no plane beats cur's by half the tie tolerance `tie`, so
+// a round (which needs to beat it by `tie`) would settle. The slack is needed: the deepest vertex is
+// exactly -g(n) from the face plane that n came from, so its ball can never be strictly larger.
+bool certified_best(const PolyhedronView& a, const PolyhedronView& b, const State& cur, double tie) {
+  const double depth = -cur.gap;
+  if (!(depth > 0.0)) return false;
+  const double slack = 0.5 * tie;
+  return ball_inside(a, b.vertices[cur.q], depth, slack) || ball_inside(b, a.vertices[cur.p], depth, slack);
+}
+
 // Iterates FCP rounds from `cur` until no candidate beats the current gap by more than the tolerance.
 State fcp_iterate(const Search& search, State cur, const Vec3& shift, int max_iterations, int& iterations) {
   for (int it = 0; it < max_iterations; ++it) {
@@ -556,6 +576,7 @@ CommonPlane fast_common_plane(const PolyhedronView& a, const PolyhedronView& b, 
   const Vec3 n0 = start.normal;
   const double g0 = start.gap;
   int iterations = 0;
+  bool certified = false;
   Separation sep;
   State result = start;
   if (g0 <= tol) {
@@ -566,6 +587,10 @@ CommonPlane fast_common_plane(const PolyhedronView& a, const PolyhedronView& b, 
       State cur = start;
       for (int rounds = 0; rounds < s.fcp_warm_rounds; ++rounds) {
         ++iterations;
+        if (s.fcp_ball_certificate && certified_best(a, b, cur, tol)) {
+          settled = certified = true;
+          break;
+        }
         const State next = fcp_round(search, cur, Vec3::Zero());
         if (!(next.gap > cur.gap + tol)) {
           settled = true;
@@ -592,6 +617,7 @@ CommonPlane fast_common_plane(const PolyhedronView& a, const PolyhedronView& b, 
   }
   CommonPlane cp = finish(a, b, result.normal, CommonPlaneMethod::kFastCommonPlane, tol);
   cp.iterations = iterations;
+  cp.certified = certified;
   cp.separation_rounds = sep.rounds;
   cp.translation = sep.translation;
   cp.feature = result.feature.kind;

@@ -59,6 +59,14 @@
 //   if it settles within fcp_warm_rounds rounds that is the answer, otherwise the separation path runs as
 //   for a new contact and the better plane is kept. Both end on the same test: no candidate around the
 //   final extreme vertices improves g in the true configuration.
+// - Inscribed-ball certificate (warm overlapping pairs, our addition): if a vertex x of A has a ball of
+//   radius r >= -g(n) about it inside B, then for every unit m, min_b(m) <= m . x - r and
+//   max_a(m) >= m . x, so g(m) <= -r <= g(n): no plane beats n, so the confirming round cannot find
+//   one either and is skipped (likewise a vertex of B inside A). A body resting on a face with its
+//   deepest corner inside the other solid (not over its edge) is settled by about six dot products
+//   instead of a round; the answer is the round's, so results do not change. The face planes stand for
+//   the solid less face_flatness() (twice, for safety); the rounding of these dot products (~1e-15 m
+//   at hopper coordinates) is far inside the tie tolerance a round must beat (1e-12 of the radii).
 // The returned gap is always a full scan at the returned normal, so it stays exact even for a template
 // whose merged faces are non-planar within PolyhedronBuildOptions::plane_tolerance, where a climb could
 // misjudge a candidate by that much. The sphere bound assumes, like face_normal(), that a view's position,
@@ -106,6 +114,10 @@ struct CommonPlaneSettings {
   // Warm-started overlapping pairs: rounds the in-place loop may take before the separation path runs
   // too (0: always the separation path, as for a new contact).
   int fcp_warm_rounds = 2;
+  // Warm-started overlapping pairs: skip a round when the inscribed-ball certificate (see the rationale)
+  // proves that no plane beats the current one, which is then the round's answer too. Off: always run
+  // the round (the certificate's tests compare the two).
+  bool fcp_ball_certificate = true;
   double separation_growth = 1.5;  // kappa > 1 (paper §3.2)
   int max_separation_rounds = 200;
   // Ties and improvements are judged against tolerance * (bounding radius of A + of B), m: vertices
@@ -144,6 +156,7 @@ struct CommonPlane {
   Vec3 point = Vec3::Zero();    // m, on the plane: midway in the normal direction, between the extreme
                                 //   vertices p (of A) and q (of B) in the tangential directions
   int iterations = 0;           // candidate rounds (FCP, including the in-place pass) or trial rounds
+  bool certified = false;       // FCP: the last round was settled by the inscribed-ball certificate
   int separation_rounds = 0;    // FCP: how often tran was tried (0 when no separation was needed)
   double translation = 0.0;     // m, FCP: the tran that separated the pair (0 when none was needed)
   CommonPlaneMethod method = CommonPlaneMethod::kFastCommonPlane;

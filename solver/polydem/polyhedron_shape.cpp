@@ -362,10 +362,12 @@ void PolyhedronShape::build_faces(const std::vector<std::vector<int>>& loops,
     for (int v : loop) f.offset += f.normal.dot(vertices_[v]);
     f.offset /= static_cast<double>(loop.size());
     for (int v : loop) {
-      if (std::abs(f.normal.dot(vertices_[v]) - f.offset) > plane_tol)
+      const double off_plane = std::abs(f.normal.dot(vertices_[v]) - f.offset);
+      if (off_plane > plane_tol)
         throw InputError(where + "the coplanar triangles around triangle " +
                          std::to_string(loop_triangle[l]) +
                          " are not flat within the plane tolerance after merging");
+      face_flatness_ = std::max(face_flatness_, off_plane);
     }
     face_loops_.insert(face_loops_.end(), loop.begin(), loop.end());
     faces_.push_back(f);

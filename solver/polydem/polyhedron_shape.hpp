@@ -95,6 +95,10 @@ class PolyhedronShape {
 
   // Largest |x| over the vertices (m): the bounding sphere about the centre of mass.
   double bounding_radius() const { return bounding_radius_; }
+  // Largest distance of a face's corner from that face's plane (m): 0 up to rounding for exact meshes,
+  // at most plane_tolerance * L for merged faces of a single-precision mesh. Whoever treats the face
+  // planes as the solid's boundary allows this much.
+  double face_flatness() const { return face_flatness_; }
   double volume() const { return volume_; }  // m^3
   // Principal second moments of volume, i.e. the inertia for unit density (m^5), ascending.
   const Vec3& unit_principal_inertia() const { return unit_principal_inertia_; }
@@ -130,6 +134,7 @@ class PolyhedronShape {
   Csr vertex_edges_, vertex_faces_, vertex_neighbours_;
   int triangle_count_ = 0;
   double bounding_radius_ = 0.0;
+  double face_flatness_ = 0.0;
   double volume_ = 0.0;
   Vec3 unit_principal_inertia_ = Vec3::Zero();
   Mat3 input_rotation_ = Mat3::Identity();

@@ -311,6 +311,61 @@ TEST_F(CommonPlaneRandom, WarmStartAfterALargeStepEqualsCold) {
   run_warm_equals_cold(300, 6000, *paper_, 5e-4, 5e-2);
 }
 
+// The inscribed-ball certificate skips the confirming round of a warm overlapping pair only where the
+// round would have settled: with it on and off, every field of the plane must be bit for bit the same
+// (the solver's state hashes rest on that), on paper shapes, their affine images and random hulls at
+// resting overlaps (up to 1 % of r_A + r_B) one small step after the previous plane. Where it fires
+// the plane must also be the global optimum, which the brute force checks independently. And it must
+// fire often enough to matter: a certificate that never holds would pass the first check vacuously.
+TEST_F(CommonPlaneRandom, BallCertificateGivesTheRoundsAnswer) {
+  const int count = 600;
+  int certified = 0, overlapping = 0;
+  CommonPlaneSettings with, without;
+  without.fcp_ball_certificate = false;
+  for (int k = 0; k < count; ++k) {
+    const std::uint64_t seed = 7000 + k;
+    SplitMix64 rng(seed);
+    const PolyhedronShape a = random_shape(rng, *paper_), b = random_shape(rng, *paper_);
+    const double scale = a.bounding_radius() + b.bounding_radius();
+    Mat3 ra = random_rotation(rng), rb = random_rotation(rng);
+    const Vec3 pa = 0.01 * gaussian3(rng);
+    std::vector<Vec3> sa, sb;
+    const PolyhedronView va0 = make_polyhedron_view(a, pa, ra, sa);
+    PolyhedronView vb0 = make_polyhedron_view(b, pa, rb, sb);
+    const Vec3 u = random_unit(rng);
+    Vec3 pb = pa + (-common_plane_gap(va0, vb0, u)) * u;  // touching along u, apart along the CP
+    // Then along the plane's normal until the CP overlap is the target (a few moves: the normal turns).
+    const double overlap = rng.uniform(0.0, 0.01) * scale;
+    for (int move = 0; move < 4; ++move) {
+      vb0 = make_polyhedron_view(b, pb, rb, sb);
+      const CommonPlane cp = find_common_plane(va0, vb0, with);
+      pb += (-overlap - cp.gap) * cp.normal;
+    }
+    vb0 = make_polyhedron_view(b, pb, rb, sb);
+    const CommonPlaneWarmStart warm = warm_start(find_common_plane(va0, vb0, with));
+    // One step at 1 m/s and 10 rad/s with dt = 1e-5 s.
+    ra = Eigen::AngleAxisd(1e-4, random_unit(rng)).toRotationMatrix() * ra;
+    pb += 1e-5 * random_unit(rng);
+    const PolyhedronView va = make_polyhedron_view(a, pa, ra, sa);
+    const PolyhedronView vb = make_polyhedron_view(b, pb, rb, sb);
+    const CommonPlane on = find_common_plane(va, vb, with, &warm);
+    const CommonPlane off = find_common_plane(va, vb, without, &warm);
+    EXPECT_FALSE(off.certified);
+    EXPECT_TRUE(on.normal == off.normal && on.gap == off.gap && on.point == off.point &&
+                on.vertex_a == off.vertex_a && on.vertex_b == off.vertex_b && on.feature == off.feature &&
+                on.index_a == off.index_a && on.index_b == off.index_b)
+        << "seed " << seed << ": gap " << on.gap << " vs " << off.gap;
+    if (on.gap < 0.0) ++overlapping;
+    if (!on.certified) continue;
+    ++certified;
+    const BruteForce bf = brute_force(va, vb, 0);
+    EXPECT_LE(bf.gap, on.gap + 1e-12 * scale) << "certified but not the best plane, seed " << seed;
+  }
+  std::printf("ball certificate: %d of %d warm pairs (%d overlapping) settled without a round\n", certified,
+              count, overlapping);
+  EXPECT_GT(certified, overlapping / 5);
+}
+
 // --- Deterministic and degenerate configurations -------------------------------------------------------
 
 class CommonPlaneFixed : public ::testing::Test {
