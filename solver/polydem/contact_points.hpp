@@ -74,6 +74,12 @@ struct ContactPoint {
 struct ContactPointScratch {
   std::vector<char> candidate_a, candidate_b;
   std::vector<int> edges_a, edges_b;
+  // B's relevant edges in the plane's 2D coordinates, each projected once instead of once per edge of A.
+  struct Edge2d {
+    Eigen::Vector2d start, along;
+    double length;
+  };
+  std::vector<Edge2d> projected_b;
 };
 
 // Replaces `out` with the contact points of A and B on `plane` (from find_common_plane). No points when
