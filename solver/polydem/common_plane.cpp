@@ -632,6 +632,21 @@ double common_plane_gap(const PolyhedronView& a, const PolyhedronView& b, const 
   return extremes(a, b, n, Vec3::Zero()).gap();
 }
 
+bool apart_along(const PolyhedronView& a, const PolyhedronView& b, const Vec3& n, double& gap) {
+  double max_a = -kInf;
+  for (const Vec3& x : a.vertices) max_a = std::max(max_a, n.dot(x));
+  // As extremes() computes min_b (n . y + n . 0); min_b - max_a <= n . y - max_a, so one vertex with
+  // n . y - max_a <= 0 settles it.
+  double min_b = kInf;
+  for (const Vec3& y : b.vertices) {
+    const double d = n.dot(y) + 0.0;
+    if (!(d - max_a > 0.0)) return false;
+    min_b = std::min(min_b, d);
+  }
+  gap = min_b - max_a;
+  return true;
+}
+
 Separation separate_along(const PolyhedronView& a, const PolyhedronView& b, const Vec3& n0,
                           double initial_tran, const CommonPlaneSettings& settings) {
   return separation_for(extremes(a, b, n0, Vec3::Zero()).gap(), initial_tran, settings, scale_of(a, b));

@@ -178,6 +178,11 @@ inline CommonPlaneWarmStart warm_start(const CommonPlane& plane) {
 // g(n) for two views (m); n need not be unit (the result then scales with |n|).
 double common_plane_gap(const PolyhedronView& a, const PolyhedronView& b, const Vec3& n);
 
+// Whether g(n) > 0 (apart along n), and then g(n) in `gap`, bit for bit common_plane_gap's. Stops
+// scanning B at the first vertex that proves g(n) <= 0 (then `gap` is left as it was): the test every
+// persisting pair makes before its plane search.
+bool apart_along(const PolyhedronView& a, const PolyhedronView& b, const Vec3& n, double& gap);
+
 // The CP of A and B. `warm` is the previous plane of a persisting contact, or null for a new contact.
 CommonPlane find_common_plane(const PolyhedronView& a, const PolyhedronView& b,
                               const CommonPlaneSettings& settings,

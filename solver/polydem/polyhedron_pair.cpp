@@ -49,8 +49,8 @@ std::optional<CommonPlane> touching_plane(World& w, const PolyhedronView& va, co
   ++counts.candidates;
   // Apart along the last plane (or the centroid line): apart, no search needed.
   const Vec3 last = h.valid ? h.warm.normal : Vec3((w.position[b] - w.position[a]).normalized());
-  const double last_gap = common_plane_gap(va, vb, last);
-  if (last_gap > 0.0) {
+  double last_gap = 0.0;
+  if (apart_along(va, vb, last, last_gap)) {
     h.warm.normal = last, h.warm.gap = last_gap, h.valid = 1;
     springs.clear();
     return std::nullopt;

@@ -141,8 +141,12 @@ void triangle_contacts(World& w, const StepContext& ctx, std::size_t i, std::uin
     }
     ++counts.candidates;
     // Apart along the last plane (or the triangle's normal): apart, no search (polyhedron_pair.hpp).
-    const double last_gap = common_plane_gap(body, wall_view, warm.normal);
-    if (last_gap > 0.0) {
+    // A new contact also needs the overlap along the normal (its separation starts from it); a persisting
+    // one keeps the gap of its last plane, so it only asks whether the pair is apart.
+    double last_gap = 0.0;
+    const bool apart = found ? apart_along(body, wall_view, warm.normal, last_gap)
+                             : (last_gap = common_plane_gap(body, wall_view, warm.normal)) > 0.0;
+    if (apart) {
       warm.gap = last_gap;
       planes.push_back(WallPlane{key, warm});
       scratch.vertex_pool.resize(pool);

@@ -366,6 +366,44 @@ TEST_F(CommonPlaneRandom, BallCertificateGivesTheRoundsAnswer) {
   EXPECT_GT(certified, overlapping / 5);
 }
 
+// apart_along is common_plane_gap's sign, and its value when apart, bit for bit: random pairs and
+// normals from well apart to well overlapping, and the touching case g = 0 exactly (not apart).
+TEST_F(CommonPlaneRandom, ApartAlongIsTheGapsSign) {
+  int apart = 0, not_apart = 0;
+  for (int k = 0; k < 400; ++k) {
+    SplitMix64 rng(8000 + k);
+    const PolyhedronShape a = random_shape(rng, *paper_), b = random_shape(rng, *paper_);
+    const double scale = a.bounding_radius() + b.bounding_radius();
+    std::vector<Vec3> sa, sb;
+    const PolyhedronView va = make_polyhedron_view(a, Vec3::Zero(), random_rotation(rng), sa);
+    const Vec3 towards = random_unit(rng);
+    const PolyhedronView vb =
+        make_polyhedron_view(b, rng.uniform(0.3, 1.3) * scale * towards, random_rotation(rng), sb);
+    const Vec3 n = (towards + 0.7 * random_unit(rng)).normalized();  // roughly from A to B
+    const double g = common_plane_gap(va, vb, n);
+    double got = -1.0;
+    ASSERT_EQ(apart_along(va, vb, n, got), g > 0.0) << "seed " << 8000 + k;
+    if (g > 0.0) {
+      EXPECT_EQ(got, g);
+      ++apart;
+    } else {
+      EXPECT_EQ(got, -1.0);  // left as it was
+      ++not_apart;
+    }
+  }
+  EXPECT_GT(apart, 40);
+  EXPECT_GT(not_apart, 40);
+  // Exactly touching along z: two unit cubes stacked.
+  std::vector<Vec3> sa, sb;
+  const PolyhedronShape& cube = (*paper_)[2];
+  const double h = 2.0 * cube.vertices()[0].cwiseAbs().z();
+  const PolyhedronView va = make_polyhedron_view(cube, Vec3::Zero(), Mat3::Identity(), sa);
+  const PolyhedronView vb = make_polyhedron_view(cube, Vec3(0.0, 0.0, h), Mat3::Identity(), sb);
+  double got = 0.0;
+  EXPECT_EQ(common_plane_gap(va, vb, Vec3::UnitZ()), 0.0);
+  EXPECT_FALSE(apart_along(va, vb, Vec3::UnitZ(), got));
+}
+
 // --- Deterministic and degenerate configurations -------------------------------------------------------
 
 class CommonPlaneFixed : public ::testing::Test {
