@@ -44,8 +44,7 @@ int main(int argc, char** argv) {
         for (const polydem::Vec3& b : basis) {
           polydem::BodyInit body;
           body.position = a * (polydem::Vec3(i, j, k) + b);
-          body.velocity =
-              polydem::Vec3(rng.uniform(-1e-3, 1e-3), rng.uniform(-1e-3, 1e-3), rng.uniform(-1e-3, 1e-3));
+          body.velocity = polydem::three_draws<polydem::Vec3>([&] { return rng.uniform(-1e-3, 1e-3); });
           s.bodies.push_back(body);
         }
   polydem::Solver solver(s, vm["threads"].as<int>());

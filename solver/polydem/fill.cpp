@@ -102,13 +102,8 @@ class BodyMaker {
   BodyInit at(const Vec3& site) {
     BodyInit b;
     b.template_index = template_index_;
-    // One draw per statement: the order in which a call's arguments are evaluated is unspecified (GCC
-    // goes right to left, clang left to right), so Vec3(draw, draw, draw) gave the same seed another fill
-    // under clang. z, y, x is the order GCC used, in which every recorded fill and hash was made.
-    const double shift_z = rng_.uniform(-max_shift_, max_shift_);
-    const double shift_y = rng_.uniform(-max_shift_, max_shift_);
-    const double shift_x = rng_.uniform(-max_shift_, max_shift_);
-    b.position = site + Vec3(shift_x, shift_y, shift_z);
+    // In a fixed order (three_draws): every recorded fill and hash was made in it.
+    b.position = site + three_draws<Vec3>([&] { return rng_.uniform(-max_shift_, max_shift_); });
     if (!shape_.rotation_free) {
       // Uniformly random orientation (Shoemake, Graphics Gems III, 1992): a poured fill has no
       // preferred orientation. Drawn only for shapes whose orientation matters.

@@ -23,4 +23,15 @@ class SplitMix64 {
   std::uint64_t state_;
 };
 
+// A vector of three draws, made one per statement: the order in which a call's arguments are evaluated
+// is unspecified, so T(draw(), draw(), draw()) gives another vector under clang than under GCC. z, y, x
+// is GCC's order, in which the recorded fills, hashes and random test cases were made.
+template <class T, class Draw>
+T three_draws(Draw draw) {
+  const double z = draw();
+  const double y = draw();
+  const double x = draw();
+  return T(x, y, z);
+}
+
 }  // namespace polydem

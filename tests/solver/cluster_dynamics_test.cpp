@@ -175,11 +175,9 @@ double worst_energy_gain(MultiContact mode) {
     for (int k = 0; k < 2; ++k) {
       const double side = k == 0 ? -1.0 : 1.0;
       test::add_sphere(s, Vec3(side * 0.02, rng.uniform(-0.004, 0.004), rng.uniform(-0.004, 0.004)),
-                       Vec3(-side * 0.5, 0, 0),
-                       Vec3(rng.uniform(-20, 20), rng.uniform(-20, 20), rng.uniform(-20, 20)));
-      s.bodies.back().orientation = Quat(
-          Eigen::AngleAxisd(rng.uniform(0, 2 * kPi),
-                            Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized()));
+                       Vec3(-side * 0.5, 0, 0), three_draws<Vec3>([&] { return rng.uniform(-20, 20); }));
+      s.bodies.back().orientation = Quat(Eigen::AngleAxisd(
+          rng.uniform(0, 2 * kPi), three_draws<Vec3>([&] { return rng.uniform(-1, 1); }).normalized()));
     }
     Solver solver(s, 1);
     const double e0 = solver.kinetic_energy();

@@ -23,7 +23,7 @@ inline Vec3 gaussian3(SplitMix64& rng) {
     const double u1 = 1.0 - rng.uniform(), u2 = rng.uniform();
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
   };
-  return Vec3(g(), g(), g());
+  return three_draws<Vec3>(g);
 }
 
 inline Vec3 random_unit(SplitMix64& rng) {

@@ -26,7 +26,7 @@ constexpr double kFcpTolerance = 1e-10;
 // lies strictly on one side. Unused (interior) points are dropped.
 PolyhedronShape random_hull(SplitMix64& rng, double size) {
   const int n = 6 + static_cast<int>(rng.uniform() * 11);
-  const Vec3 axes(rng.uniform(0.5, 1.5), rng.uniform(0.5, 1.5), rng.uniform(0.5, 1.5));
+  const Vec3 axes = three_draws<Vec3>([&] { return rng.uniform(0.5, 1.5); });
   std::vector<Vec3> p;
   for (int i = 0; i < n; ++i) p.push_back(size * gaussian3(rng).cwiseProduct(axes));
   Tris t;
@@ -58,8 +58,7 @@ PolyhedronShape random_hull(SplitMix64& rng, double size) {
 // A random affine image (anisotropic scale between rotations) of a shape: still convex, faces stay planar.
 PolyhedronShape random_affine(const PolyhedronShape& s, SplitMix64& rng) {
   const Mat3 m = random_rotation(rng) *
-                 Vec3(rng.uniform(0.6, 1.4), rng.uniform(0.6, 1.4), rng.uniform(0.6, 1.4)).asDiagonal() *
-                 random_rotation(rng);
+                 three_draws<Vec3>([&] { return rng.uniform(0.6, 1.4); }).asDiagonal() * random_rotation(rng);
   std::vector<Vec3> v;
   for (const Vec3& x : s.vertices()) v.push_back(m * x);
   Tris t;

@@ -51,7 +51,7 @@ TEST(Energy, ElasticFrictionlessBoxConservesEnergy) {
   for (int k = 0; k < 200; ++k) {
     const Vec3 site(-half + spacing * (0.5 + k % 6), -half + spacing * (0.5 + (k / 6) % 6),
                     -half + spacing * (0.5 + k / 36));
-    const Vec3 v(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    const Vec3 v = three_draws<Vec3>([&] { return rng.uniform(-1, 1); });
     test::add_sphere(s, site, v);
   }
   s.time_step = 1e-5;
