@@ -82,25 +82,27 @@ void find_contact_points(const PolyhedronView& a, const PolyhedronView& b, const
     for (int e2 : scratch.edges_b) {
       const Eigen::Vector2d q0 = to2d(b.vertices[eb[e2].vertices[0]]);
       const Eigen::Vector2d s = to2d(b.vertices[eb[e2].vertices[1]]) - q0;
-      scratch.projected_b.push_back({q0, s, s.norm()});
+      const double length = s.norm();
+      scratch.projected_b.push_back({q0, s, length, inside_tol / length});
     }
     for (int e1 : scratch.edges_a) {
       const Eigen::Vector2d p0 = to2d(a.vertices[ea[e1].vertices[0]]);
       const Eigen::Vector2d r = to2d(a.vertices[ea[e1].vertices[1]]) - p0;
       const double r_norm = r.norm();
+      const double tol_r = inside_tol / r_norm;
       for (std::size_t k = 0; k < scratch.edges_b.size(); ++k) {
         const int e2 = scratch.edges_b[k];
         const Eigen::Vector2d& q0 = scratch.projected_b[k].start;
         const Eigen::Vector2d& s = scratch.projected_b[k].along;
-        const double s_norm = scratch.projected_b[k].length;
         const double denom = cross2(r, s);
         // Parallel (or collinear) projections: no isolated crossing.
-        if (std::abs(denom) <= 1e-12 * r_norm * s_norm) continue;
+        if (std::abs(denom) <= 1e-12 * r_norm * scratch.projected_b[k].length) continue;
         const Eigen::Vector2d w = q0 - p0;
-        const double t = cross2(w, s) / denom;    // along r
+        const double t = cross2(w, s) / denom;  // along r
+        if (t < -tol_r || t > 1.0 + tol_r) continue;
         const double w_s = cross2(w, r) / denom;  // along s
-        const double tol_r = inside_tol / r_norm, tol_s = inside_tol / s_norm;
-        if (t < -tol_r || t > 1.0 + tol_r || w_s < -tol_s || w_s > 1.0 + tol_s) continue;
+        const double tol_s = scratch.projected_b[k].end_tolerance;
+        if (w_s < -tol_s || w_s > 1.0 + tol_s) continue;
         const Eigen::Vector2d x = p0 + t * r;
         add_point(out,
                   {x.x() * u + x.y() * v + offset * n, overlap, ContactPointSource::kEdgeCrossing, e1, e2},

@@ -78,6 +78,7 @@ struct ContactPointScratch {
   struct Edge2d {
     Eigen::Vector2d start, along;
     double length;
+    double end_tolerance;  // inside_tolerance over the length: the crossing's slack in edge parameter
   };
   std::vector<Edge2d> projected_b;
 };
