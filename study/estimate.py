@@ -51,6 +51,7 @@ def estimate(config, root, out=sys.stderr, done=()):
         speeds = json.load(f)["shapes"]
     per_shape = {}
     unknown = []
+    longest = 0.0
     for name, design, shape in run_matrix(config):
         if name in done:
             continue
@@ -60,13 +61,15 @@ def estimate(config, root, out=sys.stderr, done=()):
             continue
         count, total = per_shape.get(shape, (0, 0.0))
         per_shape[shape] = (count + 1, total + seconds)
+        longest = max(longest, seconds)
     threads = config["threads_per_run"]
     cores = config.get("cores", 2)
     # Two-thread runs: the speed-up measured by study/bench_threads.sh (config: two_thread_speedup).
     speedup = config.get("two_thread_speedup", 1.0) if threads >= 2 else 1.0
     parallel = max(1, cores // threads)
     total = sum(t for _, t in per_shape.values())
-    wall = total / speedup / parallel
+    # Runs at once share the total, but no run finishes before its own time: a single run is not halved.
+    wall = max(total / parallel, longest) / speedup
     print("study: estimated time of the %d runs to do (fill %g kg, end time %g s, %d thread(s) per run, "
           "%d at once), from %s:" % (sum(c for c, _ in per_shape.values()), config["fill_kg"], config["end_time"],
                                      threads, parallel, config["speeds"]), file=out)

@@ -25,6 +25,10 @@ if(POLYDEM_SNAKEMAKE)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/study_resume_test.sh ${PROJECT_SOURCE_DIR}
                    $<TARGET_FILE:polydem-solve> $<TARGET_FILE:polydem-post> ${CMAKE_CURRENT_BINARY_DIR}/study_resume)
   set_tests_properties(StudyWorkflow.KilledRunResumesFromItsCheckpoint PROPERTIES LABELS study TIMEOUT 900)
+  # The printed estimate's wall time (study/estimate.py needs PyYAML, which snakemake brings).
+  add_test(NAME StudyWorkflow.EstimateDoesNotHalveASingleRun
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/study_estimate_test.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(StudyWorkflow.EstimateDoesNotHalveASingleRun PROPERTIES LABELS study TIMEOUT 60)
 else()
   message(STATUS "snakemake not found: the study workflow test is not registered")
 endif()

@@ -1,0 +1,40 @@
+#!/usr/bin/env python3
+"""study/estimate.py's wall time: runs at once share the total, but no run ends before its own time.
+
+One run of a shape alone must take that run's time (it was halved on two cores); two equal runs on two
+cores take one run's time; four take two. usage: study_estimate_test.py SOURCE_DIR
+"""
+import io
+import json
+import os
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.join(sys.argv[1], "study"))
+import estimate  # noqa: E402
+
+speed = {"body_steps_per_second": 1.0e6, "time_step_s": 1.0e-5, "load_average_1min": 0.0}
+with tempfile.TemporaryDirectory() as root:
+    with open(os.path.join(root, "speeds.json"), "w") as f:
+        json.dump({"shapes": {"sphere": speed, "ps3": speed}}, f)
+    base = {"designs": [1, 2, 3, 4], "shapes": ["sphere"], "approach1": {"designs": [], "shapes": []},
+            "fill_kg": 15, "gate_open_start": 1.0, "end_time": 20, "alive_fraction": 0.1,
+            "threads_per_run": 1, "cores": 2, "speeds": "speeds.json"}
+    one = estimate.run_seconds(base, {"sphere": speed}, "sphere")
+    failures = []
+    for only, expected in ((["d1-sphere"], one), (["d1-sphere", "d2-sphere"], one),
+                           (["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"], 2 * one)):
+        wall = estimate.estimate(dict(base, only=only), root, out=io.StringIO())
+        if abs(wall - expected) > 1e-9 * expected:
+            failures.append("%d run(s) on 2 cores: wall %.1f s, expected %.1f s" % (len(only), wall, expected))
+    # One long run beside short ones: the long one sets the wall time.
+    long_run = estimate.run_seconds(dict(base, fill_kg=60), {"sphere": speed}, "sphere")
+    mixed = dict(base, only=["d1-sphere", "d1-ps3"], shapes=["sphere", "ps3"])
+    estimate.BODIES_15KG = dict(estimate.BODIES_15KG, ps3=4 * estimate.BODIES_15KG["sphere"])
+    wall = estimate.estimate(mixed, root, out=io.StringIO())
+    if abs(wall - long_run) > 1e-9 * long_run:
+        failures.append("a long and a short run: wall %.1f s, expected the long run's %.1f s" % (wall, long_run))
+if failures:
+    print("\n".join(failures))
+    sys.exit(1)
+print("estimate: one run %.0f s alone, the wall time follows the longest run and the shared total" % one)
