@@ -85,8 +85,10 @@ def main():
     finally:
         shutil.rmtree(work, ignore_errors=True)
     with open(args.out, "w") as f:
-        json.dump({"what": "polydem body-steps per second in a settled design-1 bed, per shape "
-                           "(study/measure_speeds.py)", "shapes": results}, f, indent=2)
+        # Shapes measured by earlier calls are kept, so the bed, window and threads belong to each entry.
+        json.dump({"what": "polydem body-steps per processor second in a settled design-1 bed, per shape "
+                           "(study/measure_speeds.py); each entry says its bed, window, threads and load",
+                   "shapes": results}, f, indent=2)
         f.write("\n")
 
 
