@@ -26,6 +26,8 @@ SCENE = os.path.join(ROOT, "hoppers", "design1.cfg")
 STUDY = ["--set", "fill.mass=15.0", "--set", "hopper.gate_open_start=1.0", "--set", "hopper.gate_open_end=1.2",
          "--set", "time.end_time=20.0"]
 WINDOW = (1.2, 2.2)
+# Relative cost per run, only to order the jobs.
+BODY_COST = {"sphere": 1.0, "cls1": 14.0, "cls2": 18.0, "cls3": 60.0, "ps1": 80.0, "ps2": 140.0, "ps3": 230.0}
 
 
 def auto_step(solver, family, runs):
@@ -127,9 +129,6 @@ def main():
             print(line)
     return 0
 
-
-# Relative cost per run, only to order the jobs.
-BODY_COST = {"sphere": 1.0, "cls1": 14.0, "cls2": 18.0, "cls3": 60.0, "ps1": 80.0, "ps2": 140.0, "ps3": 230.0}
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -144,8 +144,13 @@ void triangle_contacts(World& w, const StepContext& ctx, std::size_t i, std::uin
     // A new contact also needs the overlap along the normal (its separation starts from it); a persisting
     // one keeps the gap of its last plane, so it only asks whether the pair is apart.
     double last_gap = 0.0;
-    const bool apart = found ? apart_along(body, wall_view, warm.normal, last_gap)
-                             : (last_gap = common_plane_gap(body, wall_view, warm.normal)) > 0.0;
+    bool apart = false;
+    if (found) {
+      apart = apart_along(body, wall_view, warm.normal, last_gap);
+    } else {
+      last_gap = common_plane_gap(body, wall_view, warm.normal);
+      apart = last_gap > 0.0;
+    }
     if (apart) {
       warm.gap = last_gap;
       planes.push_back(WallPlane{key, warm});

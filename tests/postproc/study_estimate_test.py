@@ -14,9 +14,11 @@ sys.path.insert(0, os.path.join(sys.argv[1], "study"))
 import estimate  # noqa: E402
 
 speed = {"body_steps_per_second": 1.0e6, "time_step_s": 1.0e-5, "load_average_1min": 0.0}
+slow = dict(speed, body_steps_per_second=1.0e5)  # a run ten times dearer per body-step
+speeds = {"sphere": speed, "ps3": slow}
 with tempfile.TemporaryDirectory() as root:
     with open(os.path.join(root, "speeds.json"), "w") as f:
-        json.dump({"shapes": {"sphere": speed, "ps3": speed}}, f)
+        json.dump({"shapes": speeds}, f)
     base = {"designs": [1, 2, 3, 4], "shapes": ["sphere"], "approach1": {"designs": [], "shapes": []},
             "fill_kg": 15, "gate_open_start": 1.0, "end_time": 20, "alive_fraction": 0.1,
             "threads_per_run": 1, "cores": 2, "speeds": "speeds.json"}
@@ -27,10 +29,9 @@ with tempfile.TemporaryDirectory() as root:
         wall = estimate.estimate(dict(base, only=only), root, out=io.StringIO())
         if abs(wall - expected) > 1e-9 * expected:
             failures.append("%d run(s) on 2 cores: wall %.1f s, expected %.1f s" % (len(only), wall, expected))
-    # One long run beside short ones: the long one sets the wall time.
-    long_run = estimate.run_seconds(dict(base, fill_kg=60), {"sphere": speed}, "sphere")
+    # One long run beside a short one: the long one sets the wall time.
     mixed = dict(base, only=["d1-sphere", "d1-ps3"], shapes=["sphere", "ps3"])
-    estimate.BODIES_15KG = dict(estimate.BODIES_15KG, ps3=4 * estimate.BODIES_15KG["sphere"])
+    long_run = estimate.run_seconds(mixed, speeds, "ps3")
     wall = estimate.estimate(mixed, root, out=io.StringIO())
     if abs(wall - long_run) > 1e-9 * long_run:
         failures.append("a long and a short run: wall %.1f s, expected the long run's %.1f s" % (wall, long_run))
