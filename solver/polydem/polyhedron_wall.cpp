@@ -252,6 +252,8 @@ struct PolyhedronWall {
       for (std::size_t i = begin; i < end; ++i) {
         if (wall_kind(w.kind[i]) != PairKind::kPolyhedronWall) continue;
         out.slots[i] = BodyContribution{Vec3::Zero(), Vec3::Zero()};
+        // A sleeping body has no moving wall in reach (sleep.hpp): not evaluated, planes and springs kept.
+        if (w.asleep[i]) continue;
         // A body with no triangle in reach has no wall contact and keeps no wall history: nothing else
         // to do (no view, no scratch, no assembler).
         const std::uint32_t first = first_in_reach(w, ctx, i);

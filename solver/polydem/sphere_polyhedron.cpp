@@ -61,6 +61,10 @@ struct SpherePolyhedron {
         const std::uint32_t s = a_is_polyhedron ? pairs.b[p] : pairs.a[p];
         const double reach = w.radius[s] + w.radius[q];
         PointSprings& springs = pairs.history[p];
+        if (w.asleep[s] & w.asleep[q]) {  // two sleeping bodies: not evaluated, the springs kept
+          write_apart(out.slots, p);
+          continue;
+        }
         if ((w.position[s] - w.position[q]).squaredNorm() >= reach * reach) {
           springs.clear();
           write_apart(out.slots, p);

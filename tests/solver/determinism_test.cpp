@@ -57,11 +57,11 @@ TEST(Determinism, ThreadSweepOneTwoThreeEightThroughDischarge) {
   }
 }
 
-// With world.sleep on (sleep.hpp), spheres and CLS3: the fill settles and falls asleep, the gate wakes it,
+// With world.sleep on (sleep.hpp), spheres, CLS3 and cubes: the fill settles and falls asleep, the gate wakes it,
 // bodies discharge and are removed; the sleep state is part of the hash. Thresholds coarse enough that
 // the 0.15 kg fill sleeps before the gate opens at 0.12 s.
 TEST(Determinism, ThreadSweepWithSleepThroughGateAndDischarge) {
-  for (const std::string shape : {"sphere", "cls3"}) {
+  for (const std::string shape : {"sphere", "cls3", "ps3"}) {
     const Scene scene =
         test::design1({"particles.shape=" + shape, "fill.mass=0.15", "world.sleep=on",
                        "world.sleep_speed=0.05", "world.sleep_time=0.01", "hopper.gate_open_start=0.12",

@@ -131,6 +131,75 @@ TEST(Sleep, BallDroppedOnASleepingBedWakesItAndTheBedThenSettlesAsWithSleepOff) 
   expect_ledger_exact(on);
 }
 
+// 0.1 kg of cubes (PS3, 35 bodies, one layer) in design 1.
+Scene cube_layer(bool sleep, double gate_open, double end_time) {
+  return test::design1({"particles.shape=ps3", "fill.mass=0.1",
+                        "hopper.gate_open_start=" + std::to_string(gate_open),
+                        "hopper.gate_open_end=" + std::to_string(gate_open + 0.1),
+                        "time.end_time=" + std::to_string(end_time),
+                        std::string("world.sleep=") + (sleep ? "on" : "off")});
+}
+
+bool same_springs(const PointSprings& x, const PointSprings& y) {
+  if (x.size() != y.size()) return false;
+  for (std::size_t k = 0; k < x.size(); ++k)
+    if (x[k].key != y[k].key || x[k].spring != y[k].spring) return false;
+  return true;
+}
+
+TEST(Sleep, SleepingPolyhedraAreNotEvaluatedAndTheGateWakesThem) {
+  const double gate = 0.5, end = 0.75;
+  Solver on(cube_layer(true, gate, end), 1);
+  Solver off(cube_layer(false, gate, end), 1);
+  run_to(on, gate - 0.01), run_to(off, gate - 0.01);
+  const World& w = on.world();
+  const double before = asleep_fraction(w);
+  EXPECT_GT(before, 0.5);
+  // One step of the sleeping layer: a polyhedron pair of two sleeping cubes is not looked at (no
+  // candidate counted, no plane search), and it keeps its plane and springs as they were; so does a
+  // sleeping cube's wall history.
+  const PairList<PolyhedronHistory>& pairs = w.contacts.polyhedron;
+  std::size_t awake_pairs = 0, sleeping_pairs = 0;
+  for (std::size_t p = 0; p < pairs.size(); ++p) (w.asleep[pairs.a[p]] && w.asleep[pairs.b[p]] ? sleeping_pairs
+                                                                                             : awake_pairs)++;
+  ASSERT_GT(sleeping_pairs, 0u);
+  const PairList<PolyhedronHistory> pairs_before = pairs;
+  const std::vector<WallHistory> walls_before = w.contacts.wall;
+  const std::vector<std::uint8_t> asleep_before = w.asleep;
+  const ContactWork work_before = on.polyhedron_pair_work();
+  const auto rebuilds = on.profile().neighbour_rebuilds;
+  on.step();
+  ASSERT_EQ(on.profile().neighbour_rebuilds, rebuilds) << "the lists were rebuilt: pair indices changed";
+  ASSERT_EQ(pairs.size(), pairs_before.size());
+  EXPECT_LE(on.polyhedron_pair_work().candidates - work_before.candidates,
+            static_cast<std::int64_t>(awake_pairs));
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    if (!(asleep_before[pairs.a[p]] && asleep_before[pairs.b[p]])) continue;
+    const PlaneHistory& x = pairs.history[p].plane;
+    const PlaneHistory& y = pairs_before.history[p].plane;
+    EXPECT_TRUE(x.valid == y.valid && x.warm.normal == y.warm.normal && x.warm.gap == y.warm.gap &&
+                x.warm.feature == y.warm.feature)
+        << "pair " << p;
+    EXPECT_TRUE(same_springs(pairs.history[p].springs, pairs_before.history[p].springs)) << "pair " << p;
+  }
+  for (std::size_t i = 0; i < w.body_count(); ++i) {
+    if (!asleep_before[i]) continue;
+    EXPECT_TRUE(same_springs(w.contacts.wall[i].springs, walls_before[i].springs)) << "body " << i;
+  }
+  // The gate wakes the cubes on it, they drain as with sleep off, and the ledger stays exact.
+  run_to(on, end), run_to(off, end);
+  expect_ledger_exact(on);
+  const double kg_on = ng_to_kg(on.hopper_mass().discharged_ng),
+               kg_off = ng_to_kg(off.hopper_mass().discharged_ng);
+  std::cout << "cubes: " << 100.0 * before << " % asleep before the gate, " << 100.0 * asleep_fraction(w)
+            << " % at " << end << " s; " << sleeping_pairs << " of " << pairs_before.size()
+            << " candidate pairs asleep; discharged " << kg_on << " kg (sleep on) and " << kg_off
+            << " kg (off)\n";
+  ASSERT_GT(kg_off, 0.02);
+  // Within 5 % of the fill, as for the spheres above.
+  EXPECT_NEAR(kg_on, kg_off, 0.05 * 0.1);
+}
+
 TEST(Sleep, KeysAreCheckedWithTheirNames) {
   EXPECT_THROW(
       {
