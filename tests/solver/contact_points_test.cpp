@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
+
+#include "common_plane_brute_force.hpp"
 
 namespace polydem {
 namespace {
@@ -210,6 +213,150 @@ TEST_F(ContactPoints, ScratchAndOutputAreReused) {
   EXPECT_EQ(out.data(), data);
   EXPECT_EQ(scratch_.candidate_a.data(), flags);
   EXPECT_EQ(out.size(), 4u);
+}
+
+// The points as a scan of every vertex and every edge makes them (in index order, with the arithmetic of
+// find_contact_points): the oracle for its walk from the plane's extreme vertices.
+std::vector<ContactPoint> scanned_points(const PolyhedronView& a, const PolyhedronView& b,
+                                         const CommonPlane& plane, const ContactPointSettings& settings) {
+  std::vector<ContactPoint> out;
+  if (!(plane.gap < 0.0)) return out;
+  const Vec3& n = plane.normal;
+  const double offset = plane.offset(), overlap = -plane.gap;
+  const double scale = a.shape->bounding_radius() + b.shape->bounding_radius();
+  const double tol = settings.inside_tolerance * scale, merge = settings.merge_tolerance * scale;
+  auto inside = [](const PolyhedronView& v, const Vec3& x, double t) {
+    const Vec3 local = v.rotation.transpose() * (x - v.position);
+    for (const PolyhedronFace& f : v.shape->faces())
+      if (f.normal.dot(local) > f.offset + t) return false;
+    return true;
+  };
+  auto add = [&](const ContactPoint& p) {
+    for (const ContactPoint& q : out)
+      if ((q.position - p.position).squaredNorm() <= merge * merge) return;
+    out.push_back(p);
+  };
+  auto project = [&](const Vec3& x) -> Vec3 { return x - (n.dot(x) - offset) * n; };
+  std::vector<char> in_a(a.vertices.size(), 0), in_b(b.vertices.size(), 0);
+  for (int i = 0; i < static_cast<int>(a.vertices.size()); ++i) {
+    if (!(n.dot(a.vertices[i]) > offset)) continue;
+    in_a[i] = 1;
+    if (inside(b, a.vertices[i], tol)) add({project(a.vertices[i]), overlap, ContactPointSource::kVertexOfA, i, -1});
+  }
+  for (int j = 0; j < static_cast<int>(b.vertices.size()); ++j) {
+    if (!(n.dot(b.vertices[j]) < offset)) continue;
+    in_b[j] = 1;
+    if (inside(a, b.vertices[j], tol)) add({project(b.vertices[j]), overlap, ContactPointSource::kVertexOfB, -1, j});
+  }
+  Eigen::Index k = 0;
+  n.cwiseAbs().minCoeff(&k);
+  const Vec3 u = n.cross(Vec3::Unit(k)).normalized();
+  const Vec3 v = n.cross(u);
+  auto to2d = [&](const Vec3& x) { return Eigen::Vector2d(u.dot(x), v.dot(x)); };
+  auto cross2 = [](const Eigen::Vector2d& p, const Eigen::Vector2d& q) { return p.x() * q.y() - p.y() * q.x(); };
+  const auto& ea = a.shape->edges();
+  const auto& eb = b.shape->edges();
+  for (int e1 = 0; e1 < static_cast<int>(ea.size()); ++e1) {
+    if (!(in_a[ea[e1].vertices[0]] && in_a[ea[e1].vertices[1]])) continue;
+    const Eigen::Vector2d p0 = to2d(a.vertices[ea[e1].vertices[0]]);
+    const Eigen::Vector2d r = to2d(a.vertices[ea[e1].vertices[1]]) - p0;
+    for (int e2 = 0; e2 < static_cast<int>(eb.size()); ++e2) {
+      if (!(in_b[eb[e2].vertices[0]] && in_b[eb[e2].vertices[1]])) continue;
+      const Eigen::Vector2d q0 = to2d(b.vertices[eb[e2].vertices[0]]);
+      const Eigen::Vector2d sv = to2d(b.vertices[eb[e2].vertices[1]]) - q0;
+      const double denom = cross2(r, sv);
+      if (std::abs(denom) <= 1e-12 * r.norm() * sv.norm()) continue;
+      const Eigen::Vector2d w = q0 - p0;
+      const double t = cross2(w, sv) / denom, ws = cross2(w, r) / denom;
+      if (t < -tol / r.norm() || t > 1.0 + tol / r.norm()) continue;
+      if (ws < -tol / sv.norm() || ws > 1.0 + tol / sv.norm()) continue;
+      const Eigen::Vector2d x = p0 + t * r;
+      add({x.x() * u + x.y() * v + offset * n, overlap, ContactPointSource::kEdgeCrossing, e1, e2});
+    }
+  }
+  if (out.empty()) out.push_back({plane.point, overlap, ContactPointSource::kPlanePoint, -1, -1});
+  return out;
+}
+
+// find_contact_points walks from the plane's extreme vertices instead of scanning every vertex and edge;
+// on random overlapping pairs of the paper's shapes (FCP planes, and planes of a random normal through
+// the overlap, with and without a start vertex) its points are the scan's, in the same order, bit for
+// bit.
+TEST(ContactPointWalk, PointsAreTheFullScansOnRandomPairs) {
+  const std::vector<PolyhedronShape> shapes = {PolyhedronShape::read(kMeshes + "ps1.obj"),
+                                               PolyhedronShape::read(kMeshes + "ps2.obj"),
+                                               PolyhedronShape::read(kMeshes + "cube.obj")};
+  SplitMix64 rng(20261223);
+  std::vector<Vec3> sa, sb;
+  ContactPointScratch scratch;
+  std::vector<ContactPoint> found;
+  int compared = 0, with_crossings = 0, walked_from_nothing = 0;
+  for (int trial = 0; trial < 1500; ++trial) {
+    const PolyhedronShape& sha = shapes[trial % 3];
+    const PolyhedronShape& shb = shapes[(trial / 3) % 3];
+    const double reach = sha.bounding_radius() + shb.bounding_radius();
+    const Vec3 offset = random_unit(rng) * reach * rng.uniform(0.55, 0.95);
+    const PolyhedronView va = make_polyhedron_view(sha, Vec3(0.3, -0.1, 0.7), random_rotation(rng), sa);
+    const PolyhedronView vb =
+        make_polyhedron_view(shb, Vec3(0.3, -0.1, 0.7) + offset, random_rotation(rng), sb);
+    CommonPlane plane = find_common_plane(va, vb, CommonPlaneSettings{});
+    if (trial % 2 == 1) {
+      // A plane of another normal through the overlap region: a deeper cap, and ties of no kind.
+      const Vec3 n = (offset.normalized() + 0.4 * random_unit(rng)).normalized();
+      const double gap = common_plane_gap(va, vb, n);
+      if (!(gap < 0.0)) continue;
+      int p = 0;
+      for (int i = 1; i < static_cast<int>(va.vertices.size()); ++i)
+        if (n.dot(va.vertices[i]) > n.dot(va.vertices[p])) p = i;
+      plane = CommonPlane{};
+      plane.normal = n;
+      plane.gap = gap;
+      plane.point = va.vertices[p] + 0.5 * gap * n;
+      plane.vertex_a = (trial % 4 == 1) ? p : -1;
+      plane.vertex_b = -1;
+      walked_from_nothing += plane.vertex_a < 0;
+    }
+    if (!(plane.gap < 0.0)) continue;
+    for (ContactPointMethod method :
+         {ContactPointMethod::kInsideVerticesAndEdgeCrossings, ContactPointMethod::kPenetratingVertices}) {
+      ContactPointSettings settings;
+      settings.method = method;
+      find_contact_points(va, vb, plane, settings, scratch, found);
+      std::vector<ContactPoint> expected = scanned_points(va, vb, plane, settings);
+      if (method == ContactPointMethod::kPenetratingVertices) {
+        // Approach #1: every vertex beyond the plane, no inside test, no crossings.
+        expected.clear();
+        for (int i = 0; i < static_cast<int>(va.vertices.size()); ++i)
+          if (plane.normal.dot(va.vertices[i]) > plane.offset())
+            expected.push_back({Vec3::Zero(), 0.0, ContactPointSource::kVertexOfA, i, -1});
+        for (int j = 0; j < static_cast<int>(vb.vertices.size()); ++j)
+          if (plane.normal.dot(vb.vertices[j]) < plane.offset())
+            expected.push_back({Vec3::Zero(), 0.0, ContactPointSource::kVertexOfB, -1, j});
+        // The merge may drop a vertex that lands on an earlier one: compare the sequence of survivors.
+        std::size_t k = 0;
+        for (const ContactPoint& p : found) {
+          while (k < expected.size() && (expected[k].feature_a != p.feature_a || expected[k].feature_b != p.feature_b))
+            ++k;
+          ASSERT_LT(k, expected.size()) << "trial " << trial << ": a point the scan does not have";
+          ++k;
+        }
+        continue;
+      }
+      ASSERT_EQ(found.size(), expected.size()) << "trial " << trial;
+      for (std::size_t k = 0; k < found.size(); ++k) {
+        EXPECT_EQ(found[k].source, expected[k].source) << "trial " << trial << " point " << k;
+        EXPECT_EQ(found[k].feature_a, expected[k].feature_a) << "trial " << trial << " point " << k;
+        EXPECT_EQ(found[k].feature_b, expected[k].feature_b) << "trial " << trial << " point " << k;
+        EXPECT_TRUE(found[k].position == expected[k].position) << "trial " << trial << " point " << k;
+        with_crossings += found[k].source == ContactPointSource::kEdgeCrossing;
+      }
+      ++compared;
+    }
+  }
+  std::cout << compared << " overlapping pairs compared, " << with_crossings << " edge crossings, "
+            << walked_from_nothing << " planes without a start vertex\n";
+  EXPECT_GT(compared, 900);
+  EXPECT_GT(with_crossings, 500);
 }
 
 }  // namespace
