@@ -1,6 +1,5 @@
 #include "polydem/contact_points.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 namespace polydem {
@@ -14,37 +13,6 @@ bool inside(const PolyhedronView& body, const Vec3& x, double tol) {
     if (f.normal.dot(local) > f.offset + tol) return false;
   }
   return true;
-}
-
-// The vertices of `body` beyond the plane (side * (n . x - offset) > 0), in index order, into `out`
-// (flags set in `flag`, which must be all zero). They are a cap of a convex polyhedron, connected in its
-// vertex graph, so a flood from `start` finds them without a scan of every vertex: it walks the vertices
-// within `margin` of the plane or beyond (a margin far above the rounding of n . x and the faces' own
-// flatness keeps that walk connected; its extra vertices are dropped by the exact test). The result, and
-// so every point's order, is the scan's.
-void beyond_plane(const PolyhedronView& body, const Vec3& n, double offset, double side, int start,
-                  double margin, std::vector<int>& walk, std::vector<char>& seen, std::vector<int>& out) {
-  const int count = static_cast<int>(body.vertices.size());
-  auto depth = [&](int i) { return side * (n.dot(body.vertices[i]) - offset); };
-  out.clear();
-  if (start < 0 || start >= count || !(depth(start) > -margin)) {
-    for (int i = 0; i < count; ++i)
-      if (depth(i) > 0.0) out.push_back(i);
-    return;
-  }
-  walk.assign(1, start);
-  seen[start] = 1;
-  for (std::size_t k = 0; k < walk.size(); ++k)
-    for (int j : body.shape->vertex_neighbours(walk[k]))
-      if (!seen[j] && depth(j) > -margin) {
-        seen[j] = 1;
-        walk.push_back(j);
-      }
-  for (int i : walk) {
-    seen[i] = 0;
-    if (depth(i) > 0.0) out.push_back(i);
-  }
-  std::sort(out.begin(), out.end());
 }
 
 // Appends p unless an earlier point lies within `merge` of it.
@@ -72,40 +40,34 @@ void find_contact_points(const PolyhedronView& a, const PolyhedronView& b, const
   const int na = static_cast<int>(a.vertices.size()), nb = static_cast<int>(b.vertices.size());
   const bool refined = settings.method == ContactPointMethod::kInsideVerticesAndEdgeCrossings;
 
-  // Step 1: the vertices beyond the plane (A's with n . x > offset, B's with n . y < offset), from the
-  // plane's extreme vertices.
-  if (scratch.candidate_a.size() < static_cast<std::size_t>(na)) scratch.candidate_a.resize(na, 0);
-  if (scratch.candidate_b.size() < static_cast<std::size_t>(nb)) scratch.candidate_b.resize(nb, 0);
-  beyond_plane(a, n, offset, 1.0, plane.vertex_a, inside_tol + 4.0 * a.shape->face_flatness(), scratch.walk,
-               scratch.candidate_a, scratch.beyond_a);
-  beyond_plane(b, n, offset, -1.0, plane.vertex_b, inside_tol + 4.0 * b.shape->face_flatness(), scratch.walk,
-               scratch.candidate_b, scratch.beyond_b);
-  for (int i : scratch.beyond_a)
+  scratch.candidate_a.assign(na, 0);
+  scratch.candidate_b.assign(nb, 0);
+  for (int i = 0; i < na; ++i) {
+    if (n.dot(a.vertices[i]) <= offset) continue;
+    scratch.candidate_a[i] = 1;
     if (!refined || inside(b, a.vertices[i], inside_tol))
       add_point(out, {project(a.vertices[i]), overlap, ContactPointSource::kVertexOfA, i, -1}, merge);
-  for (int j : scratch.beyond_b)
+  }
+  for (int j = 0; j < nb; ++j) {
+    if (n.dot(b.vertices[j]) >= offset) continue;
+    scratch.candidate_b[j] = 1;
     if (!refined || inside(a, b.vertices[j], inside_tol))
       add_point(out, {project(b.vertices[j]), overlap, ContactPointSource::kVertexOfB, -1, j}, merge);
+  }
   if (!refined) return;
 
-  // Step 3: the edges with both ends beyond the plane, in index order (each found from its lower end).
-  auto relevant_edges = [](const PolyhedronView& v, const std::vector<int>& beyond, std::vector<char>& flag,
-                           std::vector<int>& edges) {
-    edges.clear();
-    for (int i : beyond) flag[i] = 1;
-    const auto& all = v.shape->edges();
-    for (int i : beyond)
-      for (int e : v.shape->vertex_edges(i)) {
-        const int other = all[e].vertices[0] == i ? all[e].vertices[1] : all[e].vertices[0];
-        if (other > i && flag[other]) edges.push_back(e);
-      }
-    for (int i : beyond) flag[i] = 0;
-    std::sort(edges.begin(), edges.end());
-  };
-  relevant_edges(a, scratch.beyond_a, scratch.candidate_a, scratch.edges_a);
-  relevant_edges(b, scratch.beyond_b, scratch.candidate_b, scratch.edges_b);
+  scratch.edges_a.clear();
+  scratch.edges_b.clear();
   const auto& ea = a.shape->edges();
   const auto& eb = b.shape->edges();
+  for (int e = 0; e < static_cast<int>(ea.size()); ++e) {
+    if (scratch.candidate_a[ea[e].vertices[0]] && scratch.candidate_a[ea[e].vertices[1]])
+      scratch.edges_a.push_back(e);
+  }
+  for (int e = 0; e < static_cast<int>(eb.size()); ++e) {
+    if (scratch.candidate_b[eb[e].vertices[0]] && scratch.candidate_b[eb[e].vertices[1]])
+      scratch.edges_b.push_back(e);
+  }
   if (!scratch.edges_a.empty() && !scratch.edges_b.empty()) {
     // 2D coordinates in the plane: (u, v) orthonormal to n.
     Eigen::Index k = 0;

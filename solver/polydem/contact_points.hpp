@@ -41,10 +41,6 @@
 // overlap is not silently ignored.
 //
 // Hot path: output and working arrays are caller-owned and reused; nothing allocates once they have grown.
-// Steps 1 and 3 visit only the cap of each body beyond the plane and its rim: a walk over the vertex graph
-// from the plane's extreme vertex (CommonPlane::vertex_a / vertex_b; a scan when there is none), the
-// edges taken from the cap's vertices. A PS1 body has 58 vertices and 168 edges, its cap a handful. The
-// points and their order are the full scan's (test ContactPointWalk.PointsAreTheFullScansOnRandomPairs).
 #pragma once
 
 #include <vector>
@@ -76,9 +72,7 @@ struct ContactPoint {
 
 // Working arrays for find_contact_points, kept by the caller between calls.
 struct ContactPointScratch {
-  std::vector<char> candidate_a, candidate_b;  // flags, all zero between calls
-  std::vector<int> beyond_a, beyond_b;         // the vertices beyond the plane, in index order
-  std::vector<int> walk;
+  std::vector<char> candidate_a, candidate_b;
   std::vector<int> edges_a, edges_b;
   // B's relevant edges in the plane's 2D coordinates, each projected once instead of once per edge of A.
   struct Edge2d {

@@ -60,7 +60,6 @@ CommonPlane plane_along(const PolyhedronView& body, const PolyhedronView& prism,
     if (n.dot(body.vertices[k]) > n.dot(body.vertices[extreme])) extreme = k;
   }
   plane.point = body.vertices[extreme] + 0.5 * plane.gap * n;
-  plane.vertex_a = static_cast<int>(extreme);  // where find_contact_points starts its walk
   return plane;
 }
 
