@@ -149,8 +149,9 @@ def main():
             if base is None:
                 base = (rate, res)
             else:
-                line += "  rate %+.2f %%, residual %+.2f %% of the first row's mean" % (
-                    100 * (rate / base[0] - 1), 100 * (res / base[1] - 1))
+                # A hopper that empties leaves no residual to compare.
+                residual = "%+.2f %%" % (100 * (res / base[1] - 1)) if base[1] > 0 else "n/a (none left)"
+                line += "  rate %+.2f %%, residual %s of the first row's mean" % (100 * (rate / base[0] - 1), residual)
             print(line)
     return 0
 
