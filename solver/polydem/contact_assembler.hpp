@@ -151,8 +151,10 @@ class ContactAssembler {
   GroupRule rule_ = GroupRule::kSum;
   double total_weight_ = 1.0, scale_ = 1.0;
   int group_points_ = 0, points_ = 0, groups_ = 0;
-  Vec3 group_force_, group_torque_a_, group_torque_b_;  // force on B, torques on A and B
-  Vec3 force_, torque_a_, torque_b_;
+  // Force on B, torques on A and B. The first point or group assigns them (accumulate), so the zeros
+  // are never read: they only spare GCC's -Wmaybe-uninitialized, which cannot see that.
+  Vec3 group_force_ = Vec3::Zero(), group_torque_a_ = Vec3::Zero(), group_torque_b_ = Vec3::Zero();
+  Vec3 force_ = Vec3::Zero(), torque_a_ = Vec3::Zero(), torque_b_ = Vec3::Zero();
 };
 
 // Writes an empty contact (the bodies are apart) into pair p's slots.
