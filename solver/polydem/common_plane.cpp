@@ -635,11 +635,12 @@ double common_plane_gap(const PolyhedronView& a, const PolyhedronView& b, const 
 bool apart_along(const PolyhedronView& a, const PolyhedronView& b, const Vec3& n, double& gap) {
   double max_a = -kInf;
   for (const Vec3& x : a.vertices) max_a = std::max(max_a, n.dot(x));
-  // As extremes() computes min_b (n . y + n . 0); min_b - max_a <= n . y - max_a, so one vertex with
-  // n . y - max_a <= 0 settles it.
+  // As extremes() computes min_b (n . y + n . 0, the zero's sign included); min_b - max_a <= n . y -
+  // max_a, so one vertex with n . y - max_a <= 0 settles it.
+  const double s = n.dot(Vec3(Vec3::Zero()));
   double min_b = kInf;
   for (const Vec3& y : b.vertices) {
-    const double d = n.dot(y) + 0.0;
+    const double d = n.dot(y) + s;
     if (!(d - max_a > 0.0)) return false;
     min_b = std::min(min_b, d);
   }

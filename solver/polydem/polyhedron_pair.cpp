@@ -146,7 +146,8 @@ struct PolyhedronPair {
       for (std::size_t p = begin; p < end; ++p) {
         const std::uint32_t a = pairs.a[p], b = pairs.b[p];
         write_apart(out.slots, p);
-        if (w.asleep[a] & w.asleep[b]) continue;  // two sleeping bodies: not evaluated, plane and springs kept
+        // Two sleeping bodies: not evaluated, plane and springs kept.
+        if (w.asleep[a] & w.asleep[b]) continue;
         const double reach = w.radius[a] + w.radius[b];
         if ((w.position[b] - w.position[a]).squaredNorm() >= reach * reach) {
           pairs.history[p].plane = PlaneHistory{};

@@ -57,8 +57,8 @@ TEST(Determinism, ThreadSweepOneTwoThreeEightThroughDischarge) {
   }
 }
 
-// With world.sleep on (sleep.hpp), spheres, CLS3 and cubes: the fill settles and falls asleep, the gate wakes it,
-// bodies discharge and are removed; the sleep state is part of the hash. Thresholds coarse enough that
+// With world.sleep on (sleep.hpp), spheres, CLS3 and cubes: the fill settles and falls asleep, the gate wakes
+// it, bodies discharge and are removed; the sleep state is part of the hash. Thresholds coarse enough that
 // the 0.15 kg fill sleeps before the gate opens at 0.12 s.
 TEST(Determinism, ThreadSweepWithSleepThroughGateAndDischarge) {
   for (const std::string shape : {"sphere", "cls3", "ps3"}) {

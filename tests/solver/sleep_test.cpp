@@ -133,11 +133,10 @@ TEST(Sleep, BallDroppedOnASleepingBedWakesItAndTheBedThenSettlesAsWithSleepOff) 
 
 // 0.1 kg of cubes (PS3, 35 bodies, one layer) in design 1.
 Scene cube_layer(bool sleep, double gate_open, double end_time) {
-  return test::design1({"particles.shape=ps3", "fill.mass=0.1",
-                        "hopper.gate_open_start=" + std::to_string(gate_open),
-                        "hopper.gate_open_end=" + std::to_string(gate_open + 0.1),
-                        "time.end_time=" + std::to_string(end_time),
-                        std::string("world.sleep=") + (sleep ? "on" : "off")});
+  return test::design1(
+      {"particles.shape=ps3", "fill.mass=0.1", "hopper.gate_open_start=" + std::to_string(gate_open),
+       "hopper.gate_open_end=" + std::to_string(gate_open + 0.1), "time.end_time=" + std::to_string(end_time),
+       std::string("world.sleep=") + (sleep ? "on" : "off")});
 }
 
 bool same_springs(const PointSprings& x, const PointSprings& y) {
@@ -160,8 +159,13 @@ TEST(Sleep, SleepingPolyhedraAreNotEvaluatedAndTheGateWakesThem) {
   // sleeping cube's wall history.
   const PairList<PolyhedronHistory>& pairs = w.contacts.polyhedron;
   std::size_t awake_pairs = 0, sleeping_pairs = 0;
-  for (std::size_t p = 0; p < pairs.size(); ++p) (w.asleep[pairs.a[p]] && w.asleep[pairs.b[p]] ? sleeping_pairs
-                                                                                             : awake_pairs)++;
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    if (w.asleep[pairs.a[p]] && w.asleep[pairs.b[p]]) {
+      ++sleeping_pairs;
+    } else {
+      ++awake_pairs;
+    }
+  }
   ASSERT_GT(sleeping_pairs, 0u);
   const PairList<PolyhedronHistory> pairs_before = pairs;
   const std::vector<WallHistory> walls_before = w.contacts.wall;
@@ -185,6 +189,14 @@ TEST(Sleep, SleepingPolyhedraAreNotEvaluatedAndTheGateWakesThem) {
   for (std::size_t i = 0; i < w.body_count(); ++i) {
     if (!asleep_before[i]) continue;
     EXPECT_TRUE(same_springs(w.contacts.wall[i].springs, walls_before[i].springs)) << "body " << i;
+    const std::vector<WallPlane>& planes = w.contacts.wall[i].planes;
+    const std::vector<WallPlane>& planes_before = walls_before[i].planes;
+    ASSERT_EQ(planes.size(), planes_before.size()) << "body " << i;
+    for (std::size_t k = 0; k < planes.size(); ++k)
+      EXPECT_TRUE(planes[k].key == planes_before[k].key &&
+                  planes[k].warm.normal == planes_before[k].warm.normal &&
+                  planes[k].warm.gap == planes_before[k].warm.gap)
+          << "body " << i << " wall plane " << k;
   }
   // The gate wakes the cubes on it, they drain as with sleep off, and the ledger stays exact.
   run_to(on, end), run_to(off, end);
