@@ -218,6 +218,7 @@ def part_e(args, sphere_shares):
 
 
 def main():
+    global SOLVER
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--foundation", default="/work/found/build/solver/polydem-solve",
                     help="polydem-solve built from commit 11963e8 (its scene is read from hoppers/ beside "
@@ -229,7 +230,9 @@ def main():
     ap.add_argument("--empty-end", type=float, default=1.5, help="simulated seconds of D's runs")
     ap.add_argument("--ps3-end", type=float, default=0.1, help="simulated seconds of E's ps3 run")
     ap.add_argument("--only", default="A,B,D,E", help="parts to run (C comes with B)")
+    ap.add_argument("--solver", default=SOLVER, help="the polydem-solve measured (default: this checkout's build)")
     args = ap.parse_args()
+    SOLVER = os.path.abspath(args.solver)
     if not os.access(SOLVER, os.X_OK):
         sys.exit("%s not found: build first (bash scripts/build.sh)" % SOLVER)
     os.makedirs(args.runs, exist_ok=True)

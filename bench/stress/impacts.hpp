@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 
+#include "polydem/body_pose.hpp"
 #include "stress_scenes.hpp"
 
 namespace polydem::stress {
@@ -18,8 +19,8 @@ inline double lowest_point(const World& w, const Scene& s, std::size_t i) {
   const ShapeTemplate& t = s.templates.at(w.template_index[i]);
   if (t.kind == ShapeKind::kPolyhedron) {
     double low = std::numeric_limits<double>::infinity();
-    const int n = t.polyhedron->vertex_count();
-    for (int k = 0; k < n; ++k) low = std::min(low, w.vertex_position[w.vertex_begin[i] + k].z());
+    std::vector<Vec3> scratch;
+    for (const Vec3& x : current_vertices(w, t, i, scratch)) low = std::min(low, x.z());
     return low;
   }
   if (t.kind == ShapeKind::kCluster) {

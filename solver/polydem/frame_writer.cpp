@@ -17,6 +17,7 @@
 #include <stdexcept>
 
 #include "polydem/atomic_file.hpp"
+#include "polydem/body_pose.hpp"
 #include "polydem/output_contract.hpp"
 
 namespace polydem {
@@ -116,6 +117,7 @@ void fill_particles(vtkUnstructuredGrid* grid, const Solver& solver) {
   std::vector<int> cell_types;
   vtkNew<vtkCellArray> cells;
   std::vector<vtkIdType> vertex_ids, face_stream;
+  std::vector<Vec3> vertex_scratch;
   vtkIdType k = 0;
   auto body_values = [&](std::size_t i, const ShapeTemplate& t, vtkIdType point, double r) {
     id->SetValue(point, w.id[i]);
@@ -151,8 +153,9 @@ void fill_particles(vtkUnstructuredGrid* grid, const Solver& solver) {
       const PolyhedronShape& shape = *t.polyhedron;
       const vtkIdType first = k;
       vertex_ids.clear();
+      const std::span<const Vec3> world_vertices = current_vertices(w, t, i, vertex_scratch);
       for (int v = 0; v < shape.vertex_count(); ++v, ++k) {
-        points->SetPoint(k, w.vertex_position[w.vertex_begin[i] + v].data());
+        points->SetPoint(k, world_vertices[v].data());
         body_values(i, t, k, 0.0);
         vertex_ids.push_back(k);
       }

@@ -46,15 +46,16 @@ std::string StageProfile::table() const {
 
 std::string StageProfile::json() const {
   std::string out = "{";
-  char item[96];
+  char item[160];
   for (const auto& [name, seconds] : fields(*this)) {
     std::snprintf(item, sizeof item, "\"%s\": %.6f, ", name, seconds);
     out += item;
   }
   std::snprintf(item, sizeof item, "\"neighbour_rebuilds\": %lld, ", neighbour_rebuilds);
   out += item;
-  std::snprintf(item, sizeof item, "\"body_steps\": %lld, \"asleep_body_steps\": %lld}", body_steps,
-                asleep_body_steps);
+  std::snprintf(item, sizeof item,
+                "\"body_steps\": %lld, \"asleep_body_steps\": %lld, \"posed_polyhedron_steps\": %lld}",
+                body_steps, asleep_body_steps, posed_polyhedron_steps);
   return out + item;
 }
 

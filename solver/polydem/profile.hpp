@@ -9,7 +9,7 @@ namespace polydem {
 struct StageProfile {
   double kick_drift = 0.0;  // s
   double walls = 0.0;
-  double elements = 0.0;  // cluster contact-sphere and polyhedron vertex poses
+  double elements = 0.0;  // contact-sphere and vertex poses (pose_clusters, pose_polyhedra)
   double sink = 0.0;
   double neighbours = 0.0;
   double sphere_sphere = 0.0;
@@ -24,8 +24,9 @@ struct StageProfile {
   double output = 0.0;  // frame and record writing, filled in by the run driver
   double sleep = 0.0;   // the sleep update (world.sleep = on)
   long long neighbour_rebuilds = 0;
-  long long body_steps = 0;         // sum over steps of the live body count
-  long long asleep_body_steps = 0;  // of which asleep (world.sleep = on)
+  long long body_steps = 0;              // sum over steps of the live body count
+  long long asleep_body_steps = 0;       // of which asleep (world.sleep = on)
+  long long posed_polyhedron_steps = 0;  // sum over steps of the polyhedra posed (body_pose.hpp)
 
   double total() const {
     return kick_drift + walls + elements + sink + neighbours + sphere_sphere + multi_sphere + polyhedron +

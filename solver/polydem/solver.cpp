@@ -129,7 +129,7 @@ void Solver::step() {
   }
   {
     StageTimer t(profile_.elements);
-    pose_bodies(world_, scene_.templates, parallel_, /*moved_only=*/true);
+    pose_clusters(world_, scene_.templates, parallel_);
   }
   {
     StageTimer t(profile_.sink);
@@ -187,6 +187,12 @@ void Solver::restore(World world, NeighbourBasis basis, const std::array<Contact
 
 void Solver::evaluate_forces() {
   update_neighbours();
+  {
+    // After the lists are current: only the polyhedra they hold are read by the kernels (body_pose.hpp).
+    StageTimer t(profile_.elements);
+    profile_.posed_polyhedron_steps +=
+        static_cast<long long>(pose_polyhedra(world_, scene_.templates, broad_phase_.lists(), parallel_));
+  }
   collide();
   gather_forces();
 }

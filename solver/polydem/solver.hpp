@@ -42,6 +42,8 @@ class Solver {
   const ContactWork& polyhedron_pair_work() const { return work_[index_of(PairKind::kPolyhedronPair)]; }
   const ContactWork& polyhedron_wall_work() const { return work_[index_of(PairKind::kPolyhedronWall)]; }
   const ContactWork& work(PairKind kind) const { return work_[index_of(kind)]; }
+  // The candidates of the current step (broad_phase.hpp), for the indices of world().
+  const NeighbourLists& neighbour_lists() const { return broad_phase_.lists(); }
   int threads() const { return parallel_.threads(); }
   double shortest_contact_time() const { return shortest_contact_; }
   double speed_bound() const { return max_speed_; }

@@ -98,9 +98,12 @@ struct World {
   // element_begin[i] indexes element_position for a cluster body, kNoElements for others.
   std::vector<std::uint32_t> element_begin;
   std::vector<Vec3> element_position;
-  // World positions of the vertices of polyhedron bodies, likewise (kNoElements for other bodies).
+  // World positions of the vertices of polyhedron bodies (kNoElements for other bodies), refreshed only
+  // for the bodies in a candidate pair or with a wall triangle in reach (body_pose.hpp): vertex_stale[i]
+  // is 1 while body i's are older than its pose. Read a body's vertices with current_vertices().
   std::vector<std::uint32_t> vertex_begin;
   std::vector<Vec3> vertex_position;
+  std::vector<std::uint8_t> vertex_stale;
 
   ContactStore contacts;
 

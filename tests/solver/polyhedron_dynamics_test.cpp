@@ -11,6 +11,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "polydem/body_pose.hpp"
 #include "polyhedron_scenes.hpp"
 
 namespace polydem {
@@ -20,9 +21,12 @@ constexpr double kG = 9.81;
 constexpr double kDeg = kPi / 180.0;
 
 // Lowest vertex of body i along `axis` (m): the clearance of a cube above a plane through the origin.
-double lowest_vertex(const World& w, std::size_t i, int vertices, const Vec3& axis) {
+double lowest_vertex(const Solver& solver, std::size_t i, const Vec3& axis) {
+  const World& w = solver.world();
+  std::vector<Vec3> scratch;
   double low = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < vertices; ++k) low = std::min(low, axis.dot(w.vertex_position[w.vertex_begin[i] + k]));
+  for (const Vec3& x : current_vertices(w, solver.scene().templates[w.template_index[i]], i, scratch))
+    low = std::min(low, axis.dot(x));
   return low;
 }
 
@@ -307,7 +311,7 @@ Collision cube_on_wall(const Quat& turn, const Vec3& spin, MultiContact mode) {
   const double e0 = solver.kinetic_energy();
   const long long steps = std::llround(0.01 / s.time_step);
   for (long long n = 0; n < steps; ++n) solver.step();
-  return {solver.kinetic_energy() / e0, lowest_vertex(solver.world(), 0, 8, Vec3::UnitZ()) > 0.0};
+  return {solver.kinetic_energy() / e0, lowest_vertex(solver, 0, Vec3::UnitZ()) > 0.0};
 }
 
 // Two cubes approach along z at 0.5 m/s each: `lower` turned by its turn, `upper` by its own, the upper
@@ -345,7 +349,9 @@ void report_and_check(const std::vector<ImpactCase>& cases, double tolerance, bo
     EXPECT_TRUE(c.mean.separated) << c.name;
     EXPECT_TRUE(c.sum.separated) << c.name;
     EXPECT_NEAR(c.mean.ratio, 1.0, tolerance) << c.name << " (mean)";
-    if (check_sum) EXPECT_NEAR(c.sum.ratio, 1.0, tolerance) << c.name << " (sum)";
+    if (check_sum) {
+      EXPECT_NEAR(c.sum.ratio, 1.0, tolerance) << c.name << " (sum)";
+    }
   }
 }
 

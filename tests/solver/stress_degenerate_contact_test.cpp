@@ -12,6 +12,7 @@
 #include <random>
 #include <sstream>
 
+#include "polydem/body_pose.hpp"
 #include "polyhedron_scenes.hpp"
 
 namespace polydem {
@@ -61,9 +62,10 @@ double best_gap(const PolyhedronShape& shape, const Vec3* va, const Quat& qa, co
   return best;
 }
 
-double best_gap(const World& w, const PolyhedronShape& shape) {
-  return best_gap(shape, &w.vertex_position[w.vertex_begin[0]], w.orientation[0],
-                  &w.vertex_position[w.vertex_begin[1]], w.orientation[1]);
+double best_gap(const World& w, const ShapeTemplate& t) {
+  std::vector<Vec3> scratch_a, scratch_b;
+  return best_gap(*t.polyhedron, current_vertices(w, t, 0, scratch_a).data(), w.orientation[0],
+                  current_vertices(w, t, 1, scratch_b).data(), w.orientation[1]);
 }
 
 // The same for bodies not yet in a solver.
@@ -154,11 +156,11 @@ void run_case(Degeneracy kind, std::mt19937_64& rng, Failure& lost, Failure& pla
       why << label << " at step " << k << ": pairs " << w.contacts.polyhedron.size() << ", plane "
           << (w.contacts.polyhedron.size() ? int(w.contacts.polyhedron.history[0].plane.valid) : -1)
           << ", force on B " << fb.transpose() << ", on A " << w.force[0].transpose() << ", best gap "
-          << best_gap(w, *s.templates[0].polyhedron) << " m";
+          << best_gap(w, s.templates[0]) << " m";
       lost.add(why.str());
       return;
     }
-    const double exact = best_gap(w, *s.templates[0].polyhedron);
+    const double exact = best_gap(w, s.templates[0]);
     const double stored = w.contacts.polyhedron.history[0].plane.warm.gap;
     const double shortfall = (exact - stored) / -exact;
     worst_shortfall = std::max(worst_shortfall, std::abs(shortfall));
