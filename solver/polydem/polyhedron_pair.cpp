@@ -109,13 +109,20 @@ void assemble(ContactAssembler<Law>& contact, const World& w, std::size_t a, std
   // point count.
   const double tolerance = settings.points.inside_tolerance * reach;
   scratch.patch.clear();
-  world_faces(va, plane.normal, scratch.faces_a);
-  world_faces(vb, plane.normal, scratch.faces_b);
   double total = 0.0;
-  for (const ContactPoint& pt : points) {
-    const double weight = overlap_along_normal(scratch.faces_a, scratch.faces_b, pt.position, tolerance);
-    scratch.patch.push_back(PatchPoint{pt.position, weight, point_key(pt)});
-    total += weight;
+  if (points.size() == 1) {
+    // A lone point takes the whole force whatever its weight (w / w and 1 / 1 are both exactly 1), so
+    // its weight, and the faces it needs, are not computed.
+    scratch.patch.push_back(PatchPoint{points[0].position, 1.0, point_key(points[0])});
+    total = 1.0;
+  } else {
+    world_faces(va, plane.normal, scratch.faces_a);
+    world_faces(vb, plane.normal, scratch.faces_b);
+    for (const ContactPoint& pt : points) {
+      const double weight = overlap_along_normal(scratch.faces_a, scratch.faces_b, pt.position, tolerance);
+      scratch.patch.push_back(PatchPoint{pt.position, weight, point_key(pt)});
+      total += weight;
+    }
   }
   if (!(total > 0.0)) {
     for (PatchPoint& pt : scratch.patch) pt.weight = 1.0;

@@ -35,6 +35,7 @@ struct Scratch {
   std::vector<ContactPoint> found, points;
   std::vector<TriangleContact> contacts;
   std::vector<PatchPoint> group;
+  std::vector<std::size_t> group_contact;  // the triangle contact each group point came from
   std::vector<WorldFace> body_faces, prism_faces;
   std::vector<PointSpring> fresh, old;
   std::vector<WallPlane> old_planes;
@@ -189,8 +190,8 @@ const TriangleContact& facet_patch(const World& w, const StepContext& ctx, std::
   }
   const Vec3 normal = deepest->normal;
   scratch.group.clear();
+  scratch.group_contact.clear();
   scratch.seen_vertices.clear();
-  if (!own_vertices) world_faces(body, normal, scratch.body_faces);
   for (std::size_t o = c; o < contacts.size(); ++o) {
     const TriangleContact& tc = contacts[o];
     if (tc.wall != deepest->wall || tc.facet != deepest->facet) continue;
@@ -205,7 +206,6 @@ const TriangleContact& facet_patch(const World& w, const StepContext& ctx, std::
       find_contact_points(body, wall_view, plane, settings.points, scratch.points_scratch, scratch.found);
       found = std::span<const ContactPoint>(scratch.found.data(), scratch.found.size());
     }
-    if (!own_vertices) world_faces(wall_view, normal, scratch.prism_faces);
     for (const ContactPoint& pt : found) {
       if (own_vertices) {
         if (pt.source != ContactPointSource::kVertexOfA) continue;
@@ -220,9 +220,26 @@ const TriangleContact& facet_patch(const World& w, const StepContext& ctx, std::
       if (pt.source == ContactPointSource::kEdgeCrossing && tc.prism->interior_edge[pt.feature_b]) continue;
       // A body vertex over the shared edge of two triangles is found by both: once.
       if (has_near(scratch.group, pt.position, tol)) continue;
-      scratch.group.push_back(PatchPoint{
-          pt.position, overlap_along_normal(scratch.body_faces, scratch.prism_faces, pt.position, tol),
-          point_key(pt, tc.prism->key_salt)});
+      scratch.group.push_back(PatchPoint{pt.position, 1.0, point_key(pt, tc.prism->key_salt)});
+      scratch.group_contact.push_back(o);
+    }
+  }
+  // The weights (approach #2): the overlap along the normal of the body and the point's own triangle's
+  // prism. A lone point takes the whole force whatever its weight (w / w and 1 / 1 are both exactly 1),
+  // so it keeps weight 1 and no faces are computed for it.
+  if (!own_vertices && scratch.group.size() > 1) {
+    world_faces(body, normal, scratch.body_faces);
+    std::size_t faces_of = contacts.size();  // the contact whose prism faces are in prism_faces
+    for (std::size_t k = 0; k < scratch.group.size(); ++k) {
+      const std::size_t o = scratch.group_contact[k];
+      if (o != faces_of) {
+        const TriangleContact& tc = contacts[o];
+        world_faces(prism_view(*tc.prism, w.wall_offset[tc.wall], scratch.vertex_pool.data() + tc.vertices),
+                    normal, scratch.prism_faces);
+        faces_of = o;
+      }
+      scratch.group[k].weight =
+          overlap_along_normal(scratch.body_faces, scratch.prism_faces, scratch.group[k].position, tol);
     }
   }
   if (scratch.group.empty()) {
