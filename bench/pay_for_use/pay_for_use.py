@@ -74,11 +74,17 @@ def profile(rj, stage):
     return rj["profile_s"][stage]
 
 
+def staged_seconds(rj, without=()):
+    """The sum of the stage times in run.json's profile; its counters (neighbour rebuilds, body-steps,
+    asleep and posed body-steps) are integers and are not times."""
+    return sum(v for k, v in rj["profile_s"].items() if isinstance(v, float) and k not in without)
+
+
 def output_share(rj):
     """The output stage (frames and mass.csv rows) over the sum of every stage of the run, without the
     frame at t = 0: a short run has one frame more per interval than a long one (each frame counted
     at the same cost)."""
-    total = sum(v for k, v in rj["profile_s"].items() if k != "neighbour_rebuilds")
+    total = staged_seconds(rj)
     first = profile(rj, "output") / rj["frames"]
     return (profile(rj, "output") - first) / (total - first)
 
@@ -141,7 +147,7 @@ def parts_bc(args):
                 out = os.path.join(args.runs, "bc_%s_%s_%d" % (shape, label, k))
                 _, rj = solve(SOLVER, DESIGN1, out, sparse_sets(shape, spacing) + common)
                 n = rj["steps"]
-                staged = sum(v for key, v in rj["profile_s"].items() if key not in ("neighbour_rebuilds", "output"))
+                staged = staged_seconds(rj, without=("output",))
                 # The stage timers read the wall clock; scaled by the run's processor / wall time they
                 # estimate processor time (preemption spread evenly over the stages).
                 cpu = cpu_of(rj) / rj["wall_seconds"]
