@@ -222,6 +222,8 @@ void add_table_options(po::options_description_easy_init option, const TableOpti
       "horizon", po::value<double>()->default_value(d.horizon)->value_name("S"),
       "time of Table 4's residual mass, s (paper 5.2: 20 s); a run that stopped earlier on its flow stop or "
       "an empty hopper gives its residual there");
+  option("steadiness-tau", po::value<double>()->default_value(d.steadiness.tau)->value_name("S"),
+         "bin length of the steadiness table (relative Allan deviation of the discharged mass), s");
   option("allow-mixed-binaries", "accept runs made by different polydem-solve binaries");
 }
 
@@ -233,6 +235,7 @@ TableOptions table_options(const po::variables_map& vm) {
   o.short_window_length = vm["short-window-length"].as<double>();
   o.horizon = vm["horizon"].as<double>();
   o.allow_mixed_binaries = vm.count("allow-mixed-binaries") != 0;
+  o.steadiness.tau = vm["steadiness-tau"].as<double>();
   return o;
 }
 
@@ -246,9 +249,11 @@ ExitCode run_tables(const std::vector<std::string>& args) {
       "hopper before it. Tables 5 and 6: deviation in % of each shape's mass-flow rate from the sphere\n"
       "run of the same design (designs 3-4 and 5-6); a rate is minus the least-squares slope of the\n"
       "frames' mass in the hopper over its window, given with the fit's r^2. Every run's frames are\n"
-      "checked against its mass.csv. Prints the tables as Markdown; --out also writes tables.md,\n"
-      "table4.csv, table5.csv, table6.csv and runs.csv (one row per run). Nothing is written when a\n"
-      "run is missing something: every problem is listed, naming the run.\n"
+      "checked against its mass.csv. A fourth table gives how steady each discharge is: the relative\n"
+      "Allan deviation of the mass leaving the hopper in bins of --steadiness-tau over the rate window\n"
+      "(from mass.csv; see postproc/DESIGN.md). Prints the tables as Markdown; --out also writes\n"
+      "tables.md, table4.csv, table5.csv, table6.csv, steadiness.csv and runs.csv (one row per run).\n"
+      "Nothing is written when a run is missing something: every problem is listed, naming the run.\n"
       "\n"
       "Options");
   auto option = visible.add_options();
@@ -265,6 +270,12 @@ ExitCode run_tables(const std::vector<std::string>& args) {
   const StudyTables tables = analyse_study(results, options);
   const ExitCode code = report_problems("tables", tables);
   if (code == ExitCode::kBadInput) return code;
+  // A run without a steadiness figure is a note, not a problem: the paper's tables stand without it.
+  for (const RunResult& r : tables.runs) {
+    if (!r.steadiness_problem.empty())
+      std::cerr << "polydem-post tables: note: " << r.run->name << ": no steadiness: " << r.steadiness_problem
+                << '\n';
+  }
   const std::string markdown = tables_markdown(tables, options);
   std::cout << markdown;
   if (vm.count("out") != 0 && code == ExitCode::kOk) {

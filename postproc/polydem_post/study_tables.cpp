@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 #include <sstream>
@@ -47,8 +48,9 @@ std::optional<RunResult> analyse_run(const StudyRun& run, const TableOptions& op
   RunResult result;
   result.run = &run;
   HopperSeries series;
+  MassCsv csv;
   try {
-    const MassCsv csv = read_mass_csv(run.dir / contract::kMassCsvName);
+    csv = read_mass_csv(run.dir / contract::kMassCsvName);
     series = read_hopper_series(run.dir);
     result.check = check_against_mass_csv(series, csv, options.tolerance);
   } catch (const InputError& error) {
@@ -90,6 +92,12 @@ std::optional<RunResult> analyse_run(const StudyRun& run, const TableOptions& op
   try {
     result.fit = fit_line(series.time, series.mass_in_hopper, window, "frames");
     result.window = window;
+    try {
+      result.steadiness = discharge_steadiness(csv, window, series.initial_mass, options.steadiness);
+    } catch (const RequestError& error) {
+      // Only the steadiness table lacks this cell; the paper's tables do not need it.
+      result.steadiness_problem = error.what();
+    }
   } catch (const RequestError& error) {
     // Tables 5 and 6 need the rate; for the flat-bottom designs it is only reported.
     if (info.design >= 3)
@@ -150,6 +158,60 @@ std::string percent_text(double value) {
 
 std::string csv_number(double value) {
   return std::isfinite(value) ? shortest_text(value) : "";
+}
+
+// Three decimals: the figures lie between 0 and about 1, and a round-off of 1e-16 should read as 0.
+std::string fixed3(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3f", value);
+  return text;
+}
+
+// Every design with a run, ascending: the steadiness table spans them all.
+std::vector<int> all_designs(const StudyTables& tables) {
+  std::set<int> designs;
+  for (const RunResult& r : tables.runs) designs.insert(r.run->info.design);
+  return {designs.begin(), designs.end()};
+}
+
+std::string steadiness_markdown(const StudyTables& tables, const TableOptions& options) {
+  std::ostringstream md;
+  const SteadinessOptions& s = options.steadiness;
+  md << "## Steadiness of the discharge: relative Allan deviation of the discharged mass at tau = "
+     << shortest_text(s.tau) << " s\n\n";
+  const std::vector<int> designs = all_designs(tables);
+  if (designs.empty()) {
+    md << "(no runs)\n\n";
+    return md.str();
+  }
+  md << "| shape |";
+  for (int d : designs) md << " design " << d << " |";
+  md << "\n|---|";
+  for (std::size_t k = 0; k < designs.size(); ++k) md << "---|";
+  md << "\n";
+  for (const std::string& label : labels(tables, designs)) {
+    md << "| " << label << " |";
+    for (int d : designs) {
+      const RunResult* r = find(tables, d, label);
+      if (r == nullptr) {
+        md << " — |";
+      } else if (!r->steadiness) {
+        md << " (n/a) |";
+      } else {
+        md << " " << fixed3(r->steadiness->allan_relative) << " (counting "
+           << fixed3(r->steadiness->counting_level()) << ") |";
+      }
+    }
+    md << "\n";
+  }
+  md << "\nFrom mass.csv: the mass leaving the hopper in bins of " << shortest_text(s.tau)
+     << " s over each run's rate window (as in Tables 4-6), cut where the hopper holds less than "
+     << shortest_text(100.0 * s.floor_fraction)
+     << " % of its fill: sqrt(sum (D[k+1] - D[k])² / 2(K - 1)) over the mean bin mass D. 0 is a straight "
+        "line; \"counting\" is the value for whole bodies leaving at random times, 1/sqrt(bodies per "
+        "bin). (n/a): fewer than "
+     << s.min_bins << " bins before the cut, or a record too coarse for tau (`tables` prints why).\n\n";
+  return md.str();
 }
 
 }  // namespace
@@ -267,6 +329,7 @@ std::string tables_markdown(const StudyTables& tables, const TableOptions& optio
             "r².\n\n";
     }
   }
+  md << steadiness_markdown(tables, options);
   return md.str();
 }
 
@@ -311,6 +374,31 @@ std::vector<TextFile> tables_csv(const StudyTables& tables) {
     }
     files.push_back({"table" + std::to_string(table.number) + ".csv", csv.str()});
   }
+  std::ostringstream steady;
+  const std::vector<int> designs = all_designs(tables);
+  steady << "shape";
+  for (int d : designs) {
+    const std::string p = ",design" + std::to_string(d) + "_";
+    steady << p << "allan_relative" << p << "counting_level" << p << "bins" << p << "tau_s" << p
+           << "window_start_s" << p << "window_length_s";
+  }
+  steady << "\n";
+  for (const std::string& label : labels(tables, designs)) {
+    steady << label;
+    for (int d : designs) {
+      const RunResult* r = find(tables, d, label);
+      if (r == nullptr || !r->steadiness) {
+        steady << ",,,,,,";
+        continue;
+      }
+      const Steadiness& s = *r->steadiness;
+      steady << "," << csv_number(s.allan_relative) << "," << csv_number(s.counting_level()) << "," << s.bins
+             << "," << csv_number(s.window.length / static_cast<double>(s.bins)) << ","
+             << csv_number(s.window.start) << "," << csv_number(s.window.length);
+    }
+    steady << "\n";
+  }
+  files.push_back({"steadiness.csv", steady.str()});
   std::ostringstream runs;
   runs << "run,design,shape,approach,status,stop_reason,stop_time_s,initial_mass_kg,residual_time_s,residual_"
           "kg,"

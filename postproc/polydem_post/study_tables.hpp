@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "polydem_post/discharge.hpp"
+#include "polydem_post/discharge_steadiness.hpp"
 #include "polydem_post/study_results.hpp"
 #include "polydem_post/time_window.hpp"
 
@@ -33,6 +34,7 @@ struct TableOptions {
   double short_window_length = 1.0;  // s: spheres and clusters in design 5 (paper 5.4)
   double tolerance = 1e-9;           // kg: largest accepted |frame mass - mass.csv mass|
   bool allow_mixed_binaries = false;
+  SteadinessOptions steadiness;  // over each run's rate window (discharge_steadiness.hpp)
 };
 
 // The rate window of a run of `design` with this shape (paper 5.3-5.4).
@@ -47,6 +49,8 @@ struct RunResult {
   std::optional<TimeWindow> window;  // the rate window, when the frames cover it
   std::optional<LineFit> fit;        // of the frame mass over the window
   MassCsvCheck check;
+  std::optional<Steadiness> steadiness;  // from mass.csv over the rate window, when it can be had
+  std::string steadiness_problem;        // why not, when there is a rate window but no steadiness
 
   double residual_percent() const { return 100.0 * residual_mass / initial_mass; }
   double rate() const { return fit ? -fit->slope : 0.0; }  // kg/s
@@ -61,16 +65,17 @@ struct StudyTables {
 
 StudyTables analyse_study(const StudyResults& results, const TableOptions& options);
 
-// Tables 4-6 as Markdown (shapes as rows, designs as columns), with how each number was taken.
+// Tables 4-6 and the steadiness table as Markdown (shapes as rows, designs as columns), with how each
+// number was taken.
 std::string tables_markdown(const StudyTables& tables, const TableOptions& options);
 
 struct TextFile {
   std::string name;  // file name, e.g. "table4.csv"
   std::string text;
 };
-// table4.csv, table5.csv, table6.csv (one row per shape, columns per design) and runs.csv (one row per
-// run: status, stop, residual, rate and fit, frames check, wall time, binary), numbers that read back
-// exactly, empty cells where a shape was not run.
+// table4.csv, table5.csv, table6.csv, steadiness.csv (one row per shape, columns per design) and runs.csv
+// (one row per run: status, stop, residual, rate and fit, frames check, wall time, binary), numbers that read
+// back exactly, empty cells where a shape was not run.
 std::vector<TextFile> tables_csv(const StudyTables& tables);
 
 }  // namespace polydem

@@ -96,6 +96,12 @@ TEST_F(StudyTablesTest, KnownResidualsRatesAndDeviations) {
       << "spheres and clusters in design 5: the short window";
   EXPECT_EQ(result(t, "d5-ps1").window->length, 1.0);
   EXPECT_EQ(result(t, "d3-sphere").window->start, 0.2) << "from the full opening";
+  // One body per 0.05 s: 2 bodies in every 0.1 s bin, a perfectly steady discharge.
+  ASSERT_TRUE(result(t, "d3-sphere").steadiness.has_value()) << result(t, "d3-sphere").steadiness_problem;
+  EXPECT_EQ(result(t, "d3-sphere").steadiness->bins, 10u);
+  EXPECT_NEAR(result(t, "d3-sphere").steadiness->allan_relative, 0.0, 1e-9);
+  EXPECT_NEAR(result(t, "d3-sphere").steadiness->counting_level(), 1.0 / std::sqrt(2.0), 1e-12);
+  EXPECT_EQ(result(t, "d5-sphere").steadiness->bins, 5u) << "over the short window";
 
   const std::string md = tables_markdown(t, options());
   EXPECT_NE(md.find("| shape | design 1 |"), std::string::npos) << md;
@@ -106,9 +112,11 @@ TEST_F(StudyTablesTest, KnownResidualsRatesAndDeviations) {
   EXPECT_NE(md.find("| CLS1 | -20 % (4 kg/s, r² 1) |"), std::string::npos) << md;
   EXPECT_NE(md.find("| PS1 | -50 % (2.5 kg/s, r² 1) |"), std::string::npos) << md;
   EXPECT_EQ(md.find("(no runs of designs"), std::string::npos) << "no table is empty here" << md;
+  EXPECT_NE(md.find("| shape | design 1 | design 3 | design 5 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| CLS1 | — | 0.000 (counting 0.707) | — |"), std::string::npos) << md;
 
   const std::vector<TextFile> csv = tables_csv(t);
-  ASSERT_EQ(csv.size(), 4u);
+  ASSERT_EQ(csv.size(), 5u);
   EXPECT_EQ(csv[0].name, "table4.csv");
   EXPECT_EQ(csv[0].text,
             "shape,design1_residual_percent,design1_residual_time_s,design1_stop_reason\n"
@@ -138,9 +146,13 @@ TEST_F(StudyTablesTest, KnownResidualsRatesAndDeviations) {
   expect_row(csv[1].text, "CLS1", {-20.0, 4.0, 1.0, 0.2, 1.0});
   expect_row(csv[2].text, "sphere", {none, 5.0, 1.0, 0.2, 0.5});
   expect_row(csv[2].text, "PS1", {-50.0, 2.5, 1.0, 0.2, 1.0});
-  EXPECT_EQ(csv[3].name, "runs.csv");
-  EXPECT_NE(csv[3].text.find("\nd1-ps3-cp1,1,ps3,1,finished,end_time,2,11,2,2,"), std::string::npos)
-      << csv[3].text;
+  EXPECT_EQ(csv[3].name, "steadiness.csv");
+  expect_row(csv[3].text, "PS1",
+             {none, none, none, none, none, none, none, none, none, none, none, none, 0.0,
+              1.0 / std::sqrt(2.0), 10.0, 0.1, 0.2, 1.0});
+  EXPECT_EQ(csv[4].name, "runs.csv");
+  EXPECT_NE(csv[4].text.find("\nd1-ps3-cp1,1,ps3,1,finished,end_time,2,11,2,2,"), std::string::npos)
+      << csv[4].text;
 }
 
 TEST_F(StudyTablesTest, AFlowStopOrAnEmptyHopperBeforeTheHorizonGivesTheResidualThere) {
