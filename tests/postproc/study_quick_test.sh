@@ -4,7 +4,8 @@
 # and the zones table.
 # Then: a second invocation has nothing to do (finished runs are skipped), a changed scene override
 # makes the runs due again (a run from another scene is redone, not mixed in), and a run killed midway
-# (snakemake and the solver at once, as a power cut would) is due again, not taken for finished.
+# (snakemake and the solver at once, as a power cut would) is due again, not taken for finished, and a
+# run that fails keeps its run.json (why it failed) and is due again.
 #
 # usage: study_quick_test.sh SOURCE_DIR SOLVER POST WORK_DIR
 set -euo pipefail
@@ -55,5 +56,22 @@ fi
 snakemake "${common[@]}" "${killed[@]}" --dry-run > "$work/killed_again.log" 2>&1
 grep -Eq "^run +1 " "$work/killed_again.log" ||
   { echo "the killed run is not due again"; cat "$work/killed.log" "$work/killed_again.log"; exit 1; }
+# A run that fails (a step far too coarse) keeps its run.json with the reason under the shipped profile
+# (keep-incomplete), where snakemake alone would delete it, and it is due again on the next invocation.
+failing=(--config "results=$work/failing" "solver=$solver" "post=$post" "only=[d1-sphere]"
+         "set=[time.dt=1e-3, time.allow_coarse_step=true]")
+if snakemake -s "$source_dir/study/Snakefile" --profile "$source_dir/study/profiles/local" \
+    --configfile "$source_dir/study/quick.yaml" --cores 1 d1-sphere/run.json "${failing[@]}" > "$work/failing.log" 2>&1; then
+  echo "the unstable run did not fail"; cat "$work/failing.log"; exit 1
+fi
+python3 - "$work/failing/d1-sphere/run.json" <<'PY' || { cat "$work/failing.log"; exit 1; }
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["status"] == "failed" and "try time.dt" in j["error"], (j["status"], j.get("error"))
+PY
+snakemake -s "$source_dir/study/Snakefile" --profile "$source_dir/study/profiles/local" \
+  --configfile "$source_dir/study/quick.yaml" --cores 1 d1-sphere/run.json "${failing[@]}" --dry-run > "$work/failing_again.log" 2>&1
+grep -Eq "^run +1 " "$work/failing_again.log" ||
+  { echo "the failed run is not due again"; cat "$work/failing_again.log"; exit 1; }
 rm -rf "$work"
-echo "study quick subset: 3 runs, tables and plots; finished runs skipped; changed scene redone; killed run redone"
+echo "study quick subset: 3 runs, tables and plots; finished runs skipped; changed scene redone; killed run redone; failed run kept and redone"

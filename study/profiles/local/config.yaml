@@ -3,5 +3,6 @@
 cores: 2
 rerun-incomplete: true   # a run killed midway is redone, not left half-written
 keep-going: true         # one failed run does not stop the others
+keep-incomplete: true    # a failed run keeps its run.json ("failed" and why) and mass.csv; it is redone next time
 printshellcmds: true
 show-failed-logs: true

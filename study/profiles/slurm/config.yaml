@@ -9,5 +9,6 @@ jobs: 45                 # at most this many runs queued at once
 latency-wait: 120        # s for outputs to appear on a shared file system
 rerun-incomplete: true
 keep-going: true
+keep-incomplete: true    # a failed run keeps its run.json ("failed" and why) and mass.csv; it is redone next time
 restart-times: 1         # a run killed by its node is submitted once more
 printshellcmds: true
