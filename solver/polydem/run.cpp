@@ -562,7 +562,7 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
     char line[240];
     std::snprintf(line, sizeof line,
                   "polydem-solve: t = %.4f / %.4f s | step %lld | %.0f steps/s | %zu bodies | in hopper "
-                  "%.3f kg | elapsed %s | ETA %s\n",
+                  "%.3f kg | elapsed %s | end time in %s at this rate\n",
                   solver.world().time, scene.end_time, static_cast<long long>(solver.world().step), rate,
                   solver.world().body_count(), ng_to_kg(m.in_hopper_ng), format_duration(elapsed()).c_str(),
                   format_duration(static_cast<double>(total_steps - solver.world().step) / rate).c_str());
@@ -644,7 +644,7 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
           char line[200];
           std::snprintf(
               line, sizeof line,
-              "\r  t = %7.3f / %.3f s | %8.0f steps/s | %6zu bodies | in hopper %7.3f kg | ETA %-8s",
+              "\r  t = %7.3f / %.3f s | %8.0f steps/s | %6zu bodies | in hopper %7.3f kg | end in %-8s",
               solver.world().time, scene.end_time, rate, solver.world().body_count(),
               ng_to_kg(m.in_hopper_ng), format_duration((total_steps - k) / rate).c_str());
           log << line << std::flush;

@@ -190,7 +190,7 @@ TEST_F(SolveCli, HelpDocumentsOutputFailureAndSignals) {
 }
 
 // With stderr in a file the progress line (carriage returns) is off, and a log line per --log-interval
-// takes its place: time, step, rate, bodies, mass in the hopper, elapsed and ETA.
+// takes its place: time, step, rate, bodies, mass in the hopper, elapsed, and the time to the end time.
 TEST_F(SolveCli, LogLinesWhenStderrIsNotATerminal) {
   const std::string run =
       kDesign1 + " --set fill.mass=0.1 --end-time 0.01 --threads 1 --out " + run_dir().string();
@@ -199,7 +199,7 @@ TEST_F(SolveCli, LogLinesWhenStderrIsNotATerminal) {
   EXPECT_EQ(result.err.find('\r'), std::string::npos);
   const std::regex line(
       R"(polydem-solve: t = ([0-9.]+) / 0\.0100 s \| step ([0-9]+) \| [0-9]+ steps/s \| 13 bodies \| in hopper )"
-      R"(0\.101 kg \| elapsed [0-9]+s \| ETA [0-9]+s)");
+      R"(0\.101 kg \| elapsed [0-9]+s \| end time in [0-9]+s at this rate)");
   std::istringstream lines(result.err);
   std::string text;
   std::vector<long long> steps;
