@@ -65,6 +65,7 @@ Steadiness discharge_steadiness(const MassCsv& csv, const TimeWindow& window, do
   }
   Steadiness s;
   s.bins = mass.size();
+  s.tau = options.tau;
   s.window = TimeWindow{window.start, static_cast<double>(s.bins) * options.tau};
   if (s.bins < options.min_bins) {
     throw RequestError(csv.file.string() + ": " + std::to_string(s.bins) + " bins of " +

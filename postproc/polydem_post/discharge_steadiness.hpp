@@ -34,6 +34,7 @@ struct SteadinessOptions {
 
 struct Steadiness {
   TimeWindow window;              // the bins' span (the rate window, shortened by the floor)
+  double tau = 0.0;               // s, bin length
   std::size_t bins = 0;           // K
   double mean_bin_mass = 0.0;     // kg per bin, mean(D)
   double mean_bin_bodies = 0.0;   // bodies per bin, N

@@ -99,6 +99,7 @@ std::optional<RunResult> analyse_run(const StudyRun& run, const TableOptions& op
       result.steadiness_problem = error.what();
     }
   } catch (const RequestError& error) {
+    result.steadiness_problem = std::string("no rate window: ") + error.what();
     // Tables 5 and 6 need the rate; for the flat-bottom designs it is only reported.
     if (info.design >= 3)
       problems.push_back(who + ": " + error.what() + " (the run stopped: " + info.stop_reason + ")");
@@ -393,8 +394,8 @@ std::vector<TextFile> tables_csv(const StudyTables& tables) {
       }
       const Steadiness& s = *r->steadiness;
       steady << "," << csv_number(s.allan_relative) << "," << csv_number(s.counting_level()) << "," << s.bins
-             << "," << csv_number(s.window.length / static_cast<double>(s.bins)) << ","
-             << csv_number(s.window.start) << "," << csv_number(s.window.length);
+             << "," << csv_number(s.tau) << "," << csv_number(s.window.start) << ","
+             << csv_number(s.window.length);
     }
     steady << "\n";
   }
