@@ -8,7 +8,8 @@ body-steps per second (study/speeds.json, written by study/measure_speeds.py: a 
 one thread). Runs that stop early (flow stopped, hopper empty) take less, so this is an upper bound for
 them. Prints one line per shape and the matrix's total for the given cores and threads per run.
 
-usage: study/estimate.py [--configfile study/config.yaml] [--configfile study/quick.yaml ...]
+usage: study/estimate.py [--configfile study/config.yaml] [--configfile study/quick.yaml ...] [--results DIR]
+(--results: the finished runs of that tree are summed from their run.json and left out of the estimate)
 """
 import argparse
 import json
@@ -85,6 +86,26 @@ def estimate(config, root, out=sys.stderr, done=()):
     return wall
 
 
+def measured_seconds(results, runs):
+    """Processor seconds the finished runs among `runs` took, read from RESULTS/run/run.json (the last
+    row of its frame timeline), and how many runs that is. Runs not finished there are skipped."""
+    total, count = 0.0, 0
+    for run in runs:
+        path = os.path.join(results, run, "run.json")
+        try:
+            with open(path) as f:
+                record = json.load(f)
+            timeline = record["frame_timeline"]
+            cpu = timeline["rows"][-1][timeline["columns"].index("cpu_s")]
+        except (OSError, ValueError, KeyError, IndexError, TypeError):
+            continue
+        if record.get("status") != "finished":
+            continue
+        total += cpu
+        count += 1
+    return total, count
+
+
 def duration(seconds):
     seconds = int(round(seconds))
     if seconds >= 86400:
@@ -100,12 +121,21 @@ def main():
     here = os.path.dirname(os.path.abspath(__file__))
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--configfile", action="append", default=[])
+    parser.add_argument("--results", metavar="DIR",
+                        help="a results tree: its finished runs are measured (run.json), not estimated")
     args = parser.parse_args()
     config = {}
     for file in [os.path.join(here, "config.yaml")] + args.configfile:
         with open(file) as f:
             config.update(yaml.safe_load(f) or {})
-    estimate(config, os.path.dirname(here), out=sys.stdout)
+    done = ()
+    if args.results:
+        runs = [name for name, _, _ in run_matrix(config)]
+        done = [r for r in runs if os.path.exists(os.path.join(args.results, r, "mass.csv"))]
+        seconds, count = measured_seconds(args.results, runs)
+        print("study: %d finished runs in %s took %s of processor time (their run.json)"
+              % (count, args.results, duration(seconds)))
+    estimate(config, os.path.dirname(here), out=sys.stdout, done=done)
 
 
 if __name__ == "__main__":

@@ -2,7 +2,8 @@
 """study/estimate.py's wall time: runs at once share the total, but no run ends before its own time.
 
 One run of a shape alone must take that run's time (it was halved on two cores); two equal runs on two
-cores take one run's time; four take two. usage: study_estimate_test.py SOURCE_DIR
+cores take one run's time; four take two. The processor time of finished runs is read from their
+run.json. usage: study_estimate_test.py SOURCE_DIR
 """
 import io
 import json
@@ -35,6 +36,19 @@ with tempfile.TemporaryDirectory() as root:
     wall = estimate.estimate(mixed, root, out=io.StringIO())
     if abs(wall - long_run) > 1e-9 * long_run:
         failures.append("a long and a short run: wall %.1f s, expected the long run's %.1f s" % (wall, long_run))
+    # Finished runs are measured from their run.json (last frame-timeline row's cpu_s); a run still
+    # running, or a directory without a readable run.json, is not counted.
+    results = os.path.join(root, "results")
+    for run, status, cpu in (("d1-sphere", "finished", 30.5), ("d2-sphere", "running", 1000.0),
+                             ("d3-sphere", "finished", 12.0)):
+        os.makedirs(os.path.join(results, run))
+        with open(os.path.join(results, run, "run.json"), "w") as f:
+            json.dump({"status": status, "frame_timeline": {
+                "columns": ["time_s", "wall_s", "cpu_s"], "rows": [[0.0, 0.0, 0.0], [1.0, 99.0, cpu]]}}, f)
+    os.makedirs(os.path.join(results, "d4-sphere"))
+    seconds, count = estimate.measured_seconds(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"])
+    if count != 2 or abs(seconds - 42.5) > 1e-12:
+        failures.append("measured: %d runs, %.1f s; expected 2 runs, 42.5 s" % (count, seconds))
 if failures:
     print("\n".join(failures))
     sys.exit(1)
