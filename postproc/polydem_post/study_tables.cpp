@@ -161,6 +161,15 @@ std::string csv_number(double value) {
   return std::isfinite(value) ? shortest_text(value) : "";
 }
 
+// The Markdown header of a table with one column per design.
+void header_rows(std::ostringstream& md, const std::vector<int>& designs) {
+  md << "| shape |";
+  for (int d : designs) md << " design " << d << " |";
+  md << "\n|---|";
+  for (std::size_t k = 0; k < designs.size(); ++k) md << "---|";
+  md << "\n";
+}
+
 // Three decimals: the figures lie between 0 and about 1, and a round-off of 1e-16 should read as 0.
 std::string fixed3(double value) {
   char text[32];
@@ -185,11 +194,7 @@ std::string steadiness_markdown(const StudyTables& tables, const TableOptions& o
     md << "(no runs)\n\n";
     return md.str();
   }
-  md << "| shape |";
-  for (int d : designs) md << " design " << d << " |";
-  md << "\n|---|";
-  for (std::size_t k = 0; k < designs.size(); ++k) md << "---|";
-  md << "\n";
+  header_rows(md, designs);
   for (const std::string& label : labels(tables, designs)) {
     md << "| " << label << " |";
     for (int d : designs) {
@@ -290,11 +295,7 @@ std::string tables_markdown(const StudyTables& tables, const TableOptions& optio
       md << "(no runs of designs " << table.designs.front() << "-" << table.designs.back() << ")\n\n";
       continue;
     }
-    md << "| shape |";
-    for (int d : designs) md << " design " << d << " |";
-    md << "\n|---|";
-    for (std::size_t k = 0; k < designs.size(); ++k) md << "---|";
-    md << "\n";
+    header_rows(md, designs);
     for (const std::string& label : labels(tables, designs)) {
       md << "| " << label << " |";
       for (int d : designs) {
