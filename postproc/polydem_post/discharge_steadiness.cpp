@@ -43,11 +43,16 @@ Steadiness discharge_steadiness(const MassCsv& csv, const TimeWindow& window, do
     throw RequestError("the steadiness floor must be a fraction of the fill in [0, 1)");
   if (options.min_bins < 3) throw RequestError("the steadiness needs at least 3 bins");
   if (csv.time.empty()) throw RequestError(csv.file.string() + ": no rows for the steadiness");
-  if (window.start < csv.time.front() - kTimeTolerance || window.end() > csv.time.back() + kTimeTolerance) {
+  // The window may reach past the record's end when the floor comes first (a hopper that empties).
+  const auto outside = [&](double edge) {
+    return edge < csv.time.front() - kTimeTolerance || edge > csv.time.back() + kTimeTolerance;
+  };
+  const auto refuse_window = [&] {
     throw RequestError(csv.file.string() + ": the steadiness window " + shortest_text(window.start) + "-" +
                        shortest_text(window.end()) + " s reaches outside the record (" +
                        shortest_text(csv.time.front()) + "-" + shortest_text(csv.time.back()) + " s)");
-  }
+  };
+  if (outside(window.start)) refuse_window();
   const double slack = options.tau / 100.0;
   // Whole bins only; the small tolerance keeps a window of exactly K tau from losing its last bin.
   const auto whole = static_cast<std::size_t>(std::floor(window.length / options.tau + 1e-9));
@@ -56,7 +61,9 @@ Steadiness discharge_steadiness(const MassCsv& csv, const TimeWindow& window, do
   std::vector<double> bodies;
   std::size_t previous = row_at(csv, window.start, slack);
   for (std::size_t k = 1; k <= whole; ++k) {
-    const std::size_t row = row_at(csv, window.start + static_cast<double>(k) * options.tau, slack);
+    const double edge = window.start + static_cast<double>(k) * options.tau;
+    if (outside(edge)) refuse_window();
+    const std::size_t row = row_at(csv, edge, slack);
     mass.push_back(csv.mass_in_hopper[previous] - csv.mass_in_hopper[row]);
     bodies.push_back(static_cast<double>(csv.bodies_in_hopper[previous] - csv.bodies_in_hopper[row]));
     previous = row;

@@ -44,9 +44,10 @@ struct Steadiness {
 
 // The steadiness of `csv` over `window` (bin edges at window.start + k tau), with `initial_mass` (kg)
 // for the floor. Each bin edge must be a mass.csv time within tau / 100 (a coarser record would give
-// bins of unequal length). Throws RequestError, naming the file, for options out of range, a window
-// outside the record, an edge without a row, fewer than min_bins bins before the floor, or no mass
-// discharged in the bins (no mean to divide by).
+// bins of unequal length); the window may run past the record's end if the floor comes first. Throws
+// RequestError, naming the file, for options out of range, a window outside the record before the
+// floor, an edge without a row, fewer than min_bins bins before the floor, or no mass discharged in
+// the bins (no mean to divide by).
 Steadiness discharge_steadiness(const MassCsv& csv, const TimeWindow& window, double initial_mass,
                                 const SteadinessOptions& options);
 

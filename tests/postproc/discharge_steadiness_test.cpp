@@ -107,6 +107,11 @@ TEST(DischargeSteadiness, TheWindowEndsWhereTheHopperIsNearlyEmpty) {
   EXPECT_EQ(s.bins, 41u);  // the bin that crosses the floor is the last
   EXPECT_NEAR(s.window.length, 4.1, 1e-12);
   EXPECT_NEAR(s.allan_relative, 0.0, 1e-9);
+  // A window past the end of the record is fine when the floor comes first, not otherwise.
+  EXPECT_EQ(discharge_steadiness(csv, TimeWindow{0.0, 8.0}, 10.0, SteadinessOptions{}).bins, 41u);
+  SteadinessOptions no_floor;
+  no_floor.floor_fraction = 0.0;
+  EXPECT_THROW(discharge_steadiness(csv, TimeWindow{0.0, 8.0}, 10.0, no_floor), RequestError);
 }
 
 TEST(DischargeSteadiness, RecordsThatCannotGiveAFigureSayWhy) {
