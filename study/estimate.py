@@ -86,6 +86,11 @@ def estimate(config, root, out=sys.stderr, done=()):
     return wall
 
 
+def runs_with_results(results, runs):
+    """The runs among `runs` that already have a mass.csv in the results tree (left out of the estimate)."""
+    return [r for r in runs if os.path.exists(os.path.join(results, r, "mass.csv"))]
+
+
 def measured_seconds(results, runs):
     """Processor seconds the finished runs among `runs` took, read from RESULTS/run/run.json (the last
     row of its frame timeline), and how many runs that is. Runs not finished there are skipped."""
@@ -131,7 +136,7 @@ def main():
     done = ()
     if args.results:
         runs = [name for name, _, _ in run_matrix(config)]
-        done = [r for r in runs if os.path.exists(os.path.join(args.results, r, "mass.csv"))]
+        done = runs_with_results(args.results, runs)
         seconds, count = measured_seconds(args.results, runs)
         print("study: %d finished runs in %s took %s of processor time (their run.json)"
               % (count, args.results, duration(seconds)))
