@@ -86,9 +86,24 @@ def estimate(config, root, out=sys.stderr, done=()):
     return wall
 
 
+def run_status(results, run):
+    """The status its run.json gives a run in the results tree ("finished", "interrupted", "failed",
+    "running"), None when it has no run.json, "unreadable" when the file is not a run record."""
+    try:
+        with open(os.path.join(results, run, "run.json")) as f:
+            status = json.load(f).get("status")
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError, AttributeError):
+        return "unreadable"
+    return status if isinstance(status, str) else "unreadable"
+
+
 def runs_with_results(results, runs):
-    """The runs among `runs` that already have a mass.csv in the results tree (left out of the estimate)."""
-    return [r for r in runs if os.path.exists(os.path.join(results, r, "mass.csv"))]
+    """The runs among `runs` whose run.json in the results tree says finished and that have a mass.csv
+    (left out of the estimate). An interrupted or failed run still has its work ahead of it."""
+    return [r for r in runs
+            if os.path.exists(os.path.join(results, r, "mass.csv")) and run_status(results, r) == "finished"]
 
 
 def measured_seconds(results, runs):

@@ -12,6 +12,8 @@ set -uo pipefail
 [ $# -ge 4 ] || { echo "usage: study/solve_run.sh SOLVER SCENE DIR THREADS [OPTIONS...]" >&2; exit 2; }
 solver=$1 scene=$2 dir=$3 threads=$4
 shift 4
+# The Snakefile's mark of a run directory it found unfinished without a record of it (rule run's inputs).
+rm -f "$dir/unfinished.flag"
 if [ -f "$dir/checkpoint.bin" ]; then
   echo "study: $dir holds a checkpoint: resuming it" >&2
   "$solver" --resume "$dir" "$scene" --threads "$threads" "$@"

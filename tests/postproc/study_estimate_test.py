@@ -49,6 +49,15 @@ with tempfile.TemporaryDirectory() as root:
     seconds, count = estimate.measured_seconds(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"])
     if count != 2 or abs(seconds - 42.5) > 1e-12:
         failures.append("measured: %d runs, %.1f s; expected 2 runs, 42.5 s" % (count, seconds))
+    # Runs with results (left out of the estimate): a mass.csv and a run.json that says finished; the
+    # running one has work ahead of it even with a mass.csv.
+    for run in ("d1-sphere", "d2-sphere"):
+        open(os.path.join(results, run, "mass.csv"), "w").close()
+    with_results = estimate.runs_with_results(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"])
+    if with_results != ["d1-sphere"]:
+        failures.append("runs with results: %s; expected d1-sphere only" % with_results)
+    if [estimate.run_status(results, r) for r in ("d2-sphere", "d4-sphere")] != ["running", None]:
+        failures.append("run_status of a running run and of a directory without run.json")
 if failures:
     print("\n".join(failures))
     sys.exit(1)

@@ -5,7 +5,8 @@
 # Then: a second invocation has nothing to do (finished runs are skipped), a changed scene override
 # makes the runs due again (a run from another scene is redone, not mixed in), and a run killed midway
 # (snakemake and the solver at once, as a power cut would) is due again, not taken for finished, and a
-# run that fails keeps its run.json (why it failed) and is due again.
+# run that fails keeps its run.json (why it failed) and is due again. A run directory copied by hand
+# into a tree without snakemake's records is judged by its run.json: finished is made, interrupted due.
 #
 # usage: study_quick_test.sh SOURCE_DIR SOLVER POST WORK_DIR
 set -euo pipefail
@@ -37,6 +38,23 @@ PY
 
 snakemake "${common[@]}" "${config[@]}" --dry-run > "$work/again.log" 2>&1
 grep -q "Nothing to be done" "$work/again.log" || { echo "finished runs were not skipped"; cat "$work/again.log"; exit 1; }
+
+# A run directory copied by hand into a tree where snakemake has no record of it: taken as made when its
+# run.json says finished, due again when it says interrupted (a run stopped by a signal and moved).
+mkdir -p "$work/moved"
+cp -r "$work/results/d1-sphere" "$work/moved/"
+moved=(--config "results=$work/moved" "solver=$solver" "post=$post" "only=[d1-sphere]")
+snakemake "${common[@]}" "${moved[@]}" --dry-run d1-sphere/run.json d1-sphere/mass.csv > "$work/moved.log" 2>&1
+grep -q "Nothing to be done" "$work/moved.log" || { echo "a finished run moved by hand was redone"; cat "$work/moved.log"; exit 1; }
+python3 - "$work/moved/d1-sphere/run.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+j["status"] = "interrupted"
+json.dump(j, open(sys.argv[1], "w"))
+PY
+snakemake "${common[@]}" "${moved[@]}" --dry-run d1-sphere/run.json d1-sphere/mass.csv > "$work/moved_again.log" 2>&1
+grep -Eq "^run +1 " "$work/moved_again.log" ||
+  { echo "an interrupted run moved by hand is not due again"; cat "$work/moved_again.log"; exit 1; }
 
 snakemake "${common[@]}" "${config[@]}" "set=[stop.margin=0.25, stop.idle_time=0.3]" --dry-run > "$work/changed.log" 2>&1
 grep -Eq "^run +3 " "$work/changed.log" || { echo "a changed scene did not make the runs due"; cat "$work/changed.log"; exit 1; }
@@ -74,4 +92,4 @@ snakemake -s "$source_dir/study/Snakefile" --profile "$source_dir/study/profiles
 grep -Eq "^run +1 " "$work/failing_again.log" ||
   { echo "the failed run is not due again"; cat "$work/failing_again.log"; exit 1; }
 rm -rf "$work"
-echo "study quick subset: 3 runs, tables and plots; finished runs skipped; changed scene redone; killed run redone; failed run kept and redone"
+echo "study quick subset: 3 runs, tables and plots; finished runs skipped; moved interrupted run redone; changed scene redone; killed run redone; failed run kept and redone"
