@@ -273,6 +273,15 @@ void BroadPhase::find_cluster_element_pairs(const World& world, const std::vecto
   };
   std::vector<ElementPair> found;
   collect_per_body(pairs.size(), parallel, lists_.cluster_offset, found, for_each_element_pair);
+  // Each pair's list by increasing gap (then key: a total order), so the kernel reads only the prefix
+  // its bodies' motion may have closed and stops at the first gap beyond it.
+  parallel.parallel_for(pairs.size(), 64, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t p = begin; p < end; ++p)
+      std::sort(found.begin() + lists_.cluster_offset[p], found.begin() + lists_.cluster_offset[p + 1],
+                [](const ElementPair& x, const ElementPair& y) {
+                  return x.gap < y.gap || (x.gap == y.gap && x.key < y.key);
+                });
+  });
   lists_.cluster_element_pairs.resize(found.size());
   lists_.cluster_element_gap.resize(found.size());
   for (std::size_t e = 0; e < found.size(); ++e)

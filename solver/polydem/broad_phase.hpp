@@ -33,8 +33,8 @@ struct NeighbourLists {
   std::vector<std::uint32_t> wall_offset;
   std::vector<WallTriangleRef> wall_refs;
   // Per pair of the contact store's cluster list, its sub-sphere pairs within reach (contact sphere ka of
-  // a and kb of b closer than r_ka + r_kb + skin), as ka << 16 | kb in increasing order:
-  // cluster_element_pairs[cluster_offset[p] .. cluster_offset[p + 1]).
+  // a and kb of b closer than r_ka + r_kb + skin), as ka << 16 | kb, by increasing gap (below), equal
+  // gaps by increasing key: cluster_element_pairs[cluster_offset[p] .. cluster_offset[p + 1]).
   std::vector<std::uint32_t> cluster_offset;
   std::vector<std::uint32_t> cluster_element_pairs;
   // The gap between the two contact spheres of each such pair at the rebuild (m, rounded down), and per

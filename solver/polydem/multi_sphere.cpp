@@ -82,16 +82,19 @@ struct ClusterPair {
         const OrderedSprings springs{history.data(), history.data() + history.size(), &fresh};
         ContactAssembler<Law> contact(table.between(w.template_index[a], w.template_index[b]), ctx.dt);
         contact.begin_group(rule);
-        // Only the sub-sphere pairs the broad phase found within reach (increasing key ka << 16 | kb),
-        // and of those only the ones whose gap at the rebuild the two bodies' motion since may have closed:
-        // gathered first in a tight loop without branches, then tested exactly.
+        // Only the sub-sphere pairs the broad phase found within reach, and of those only the ones whose
+        // gap at the rebuild the two bodies' motion since may have closed: the list is by increasing gap,
+        // so they are its prefix up to the first gap beyond that. They are tested exactly in increasing
+        // key ka << 16 | kb (insertion sort: a handful each), the order the springs are stored in.
         const float closed = static_cast<float>((moved[a] + moved[b]) * (1.0 + 1e-6)) * (1.0f + 1e-6f);
         const std::uint32_t first = offset[p], count = offset[p + 1] - first;
         if (open.size() < count) open.resize(count);
         std::uint32_t open_count = 0;
-        for (std::uint32_t e = 0; e < count; ++e) {
-          open[open_count] = first + e;
-          open_count += element_gap[first + e] <= closed ? 1 : 0;
+        for (; open_count < count && element_gap[first + open_count] <= closed; ++open_count) {
+          const std::uint32_t e = first + open_count, key = element_pairs[e];
+          std::uint32_t at = open_count;
+          for (; at > 0 && element_pairs[open[at - 1]] > key; --at) open[at] = open[at - 1];
+          open[at] = e;
         }
         range_tests += open_count;
         for (std::uint32_t o = 0; o < open_count; ++o) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 #include "polydem/contact_assembler.hpp"
 #include "polydem/error.hpp"
@@ -42,13 +43,45 @@ bool feature_touches_facet(const Wall& wall, const Touch& t, int facet) {
   return std::find(vf.begin(), vf.end(), facet) != vf.end();
 }
 
+// The distance from x to the triangle ref (world frame), squared.
+double triangle_distance_sq(const World& world, const std::vector<Wall>& walls, WallTriangleRef ref,
+                            const Vec3& x) {
+  const Wall& wall = walls[ref.wall];
+  const Vec3 local = x - world.wall_offset[ref.wall];
+  const auto& tri = wall.triangles[ref.triangle];
+  return (closest_point_on_triangle(local, wall.vertices[tri[0]], wall.vertices[tri[1]],
+                                    wall.vertices[tri[2]])
+              .point -
+          local)
+      .squaredNorm();
+}
+
+// A cluster's candidate triangles that its bounding sphere (centre x, radius R) reaches this step, in list
+// order. The list was built with the skin, so a resting cluster's list holds triangles only the skin
+// reaches; each would otherwise be tested against every one of its (up to ~30) contact spheres. Every
+// contact sphere lies inside the bounding sphere (R is the largest |c_k| + r_k), so a triangle farther
+// than R touches none of them; the margin covers the rounding of the sub-sphere poses, and the kept
+// triangles are then tested exactly as before, so the touches are the same.
+void triangles_in_reach(const World& world, const std::vector<Wall>& walls,
+                        std::span<const WallTriangleRef> refs, const Vec3& x, double radius,
+                        std::vector<WallTriangleRef>& kept) {
+  kept.clear();
+  const double reach = radius * (1.0 + 1e-9);
+  for (const WallTriangleRef ref : refs) {
+    const Wall& wall = walls[ref.wall];
+    const double plane = wall.normals[ref.triangle].dot(x - world.wall_offset[ref.wall] -
+                                                        wall.vertices[wall.triangles[ref.triangle][0]]);
+    if (plane >= reach || plane <= -reach) continue;
+    if (triangle_distance_sq(world, walls, ref, x) < reach * reach) kept.push_back(ref);
+  }
+}
+
 // Rules 1 and the feature keys: the nearest point per facet of every candidate triangle touching the
 // sphere (p, r). Returns the number of touches written.
-int find_touches(const World& world, const std::vector<Wall>& walls, const NeighbourLists& lists,
+int find_touches(const World& world, const std::vector<Wall>& walls, std::span<const WallTriangleRef> refs,
                  std::size_t i, const Vec3& p, double r, Touch* touches) {
   int count = 0;
-  for (std::uint32_t k = lists.wall_offset[i]; k < lists.wall_offset[i + 1]; ++k) {
-    const WallTriangleRef ref = lists.wall_refs[k];
+  for (const WallTriangleRef ref : refs) {
     const Wall& wall = walls[ref.wall];
     const Vec3& offset = world.wall_offset[ref.wall];
     const auto& tri = wall.triangles[ref.triangle];
@@ -126,6 +159,7 @@ struct SphereWall {
     ctx.parallel.parallel_for(world.body_count(), 128, [&](std::size_t begin, std::size_t end) {
       thread_local PointSprings old;
       thread_local std::vector<WallPoint> points;
+      thread_local std::vector<WallTriangleRef> in_reach;
       for (std::size_t i = begin; i < end; ++i) {
         if (wall_kind(world.kind[i]) != PairKind::kSphereWall) continue;
         // A sleeping body has no moving wall in reach (sleep.hpp): not evaluated, the springs kept.
@@ -140,13 +174,19 @@ struct SphereWall {
         }
         const ShapeTemplate& shape = templates[world.template_index[i]];
         const bool cluster = world.kind[i] == ShapeKind::kCluster;
+        std::span<const WallTriangleRef> refs(lists.wall_refs.data() + lists.wall_offset[i],
+                                              lists.wall_offset[i + 1] - lists.wall_offset[i]);
+        if (shape.sphere_radii.size() > 1) {
+          triangles_in_reach(world, walls, refs, world.position[i], world.radius[i], in_reach);
+          refs = std::span<const WallTriangleRef>(in_reach.data(), in_reach.size());
+        }
         // The touches of every contact sphere; the wall is body A, the sphere body B.
         points.clear();
         for (std::size_t k = 0; k < shape.sphere_radii.size(); ++k) {
           const Vec3& p = cluster ? world.element_position[world.element_begin[i] + k] : world.position[i];
           const double r = shape.sphere_radii[k];
           Touch touches[32];
-          const int count = find_touches(world, walls, lists, i, p, r, touches);
+          const int count = find_touches(world, walls, refs, i, p, r, touches);
           for (int m = 0; m < count; ++m) {
             const Touch& tm = touches[m];
             if (shadowed(walls, touches, count, m)) continue;
