@@ -43,19 +43,6 @@ bool feature_touches_facet(const Wall& wall, const Touch& t, int facet) {
   return std::find(vf.begin(), vf.end(), facet) != vf.end();
 }
 
-// The distance from x to the triangle ref (world frame), squared.
-double triangle_distance_sq(const World& world, const std::vector<Wall>& walls, WallTriangleRef ref,
-                            const Vec3& x) {
-  const Wall& wall = walls[ref.wall];
-  const Vec3 local = x - world.wall_offset[ref.wall];
-  const auto& tri = wall.triangles[ref.triangle];
-  return (closest_point_on_triangle(local, wall.vertices[tri[0]], wall.vertices[tri[1]],
-                                    wall.vertices[tri[2]])
-              .point -
-          local)
-      .squaredNorm();
-}
-
 // A cluster's candidate triangles that its bounding sphere (centre x, radius R) reaches this step, in list
 // order. The list was built with the skin, so a resting cluster's list holds triangles only the skin
 // reaches; each would otherwise be tested against every one of its (up to ~30) contact spheres. Every
@@ -69,10 +56,14 @@ void triangles_in_reach(const World& world, const std::vector<Wall>& walls,
   const double reach = radius * (1.0 + 1e-9);
   for (const WallTriangleRef ref : refs) {
     const Wall& wall = walls[ref.wall];
-    const double plane = wall.normals[ref.triangle].dot(x - world.wall_offset[ref.wall] -
-                                                        wall.vertices[wall.triangles[ref.triangle][0]]);
+    const Vec3 local = x - world.wall_offset[ref.wall];
+    const auto& tri = wall.triangles[ref.triangle];
+    const double plane = wall.normals[ref.triangle].dot(local - wall.vertices[tri[0]]);
     if (plane >= reach || plane <= -reach) continue;
-    if (triangle_distance_sq(world, walls, ref, x) < reach * reach) kept.push_back(ref);
+    const Vec3 nearest =
+        closest_point_on_triangle(local, wall.vertices[tri[0]], wall.vertices[tri[1]], wall.vertices[tri[2]])
+            .point;
+    if ((nearest - local).squaredNorm() < reach * reach) kept.push_back(ref);
   }
 }
 
