@@ -35,7 +35,9 @@
 
 namespace polydem {
 
-inline constexpr std::uint32_t kCheckpointFormatVersion = 1;
+// Bump it with any change to what an io() function writes: a reader of another layout would otherwise
+// call the file malformed, or misread it. 2: the stage profile's posed_polyhedron_steps (2657640).
+inline constexpr std::uint32_t kCheckpointFormatVersion = 2;
 
 // Who wrote a checkpoint, and from what input: compared on resume, and how the CLI reloads the scene.
 struct CheckpointOrigin {

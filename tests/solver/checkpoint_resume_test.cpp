@@ -178,7 +178,9 @@ TEST_F(CheckpointRefusal, OneFlippedBitIsCorrupt) {
 TEST_F(CheckpointRefusal, AnotherFormatVersion) {
   std::string bytes = bytes_;
   bytes[8] = 99;
-  EXPECT_NE(refusal(bytes).find("format version 99; this binary reads version 1"), std::string::npos)
+  EXPECT_NE(refusal(bytes).find("format version 99; this binary reads version " +
+                                std::to_string(kCheckpointFormatVersion)),
+            std::string::npos)
       << refusal(bytes);
 }
 
