@@ -21,3 +21,7 @@ add_executable(bench-hertz-impact liggghts_hertz/hertz_impact.cpp)
 target_link_libraries(bench-hertz-impact PRIVATE polydem Boost::program_options)
 
 add_subdirectory(stress)
+
+# The cost, and the state hash, of a fixed number of steps from a study run's checkpoint.
+add_executable(bench-checkpoint-replay checkpoint_replay.cpp)
+target_link_libraries(bench-checkpoint-replay PRIVATE polydem Boost::program_options)
