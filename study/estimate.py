@@ -6,10 +6,14 @@ alive_fraction * N per step to its end time (bodies leave through the orifice; t
 from a finished run, see study/config.yaml). Its wall time is that cost divided by the shape's speed in
 body-steps per second (study/speeds.json, written by study/measure_speeds.py: a settled design-1 bed,
 one thread). Runs that stop early (flow stopped, hopper empty) take less, so this is an upper bound for
-them. Prints one line per shape and the matrix's total for the given cores and threads per run.
+them. Where the results tree already holds finished runs of a shape (approach #2), a run of that shape
+to do is instead given their mean processor time: the cost of the study's own beds through the whole
+discharge, which a small settled bed only approximates (it over-weights wall contacts; for polyhedra it
+came out low). Prints one line per shape and the matrix's total for the given cores and threads per run.
 
 usage: study/estimate.py [--configfile study/config.yaml] [--configfile study/quick.yaml ...] [--results DIR]
-(--results: the finished runs of that tree are summed from their run.json and left out of the estimate)
+(--results: the finished runs of that tree are summed from their run.json, left out of the estimate, and
+give the per-shape figure where they can)
 """
 import argparse
 import json
@@ -43,20 +47,28 @@ def run_seconds(config, speeds, shape):
     return body_steps / speed["body_steps_per_second"]
 
 
-def estimate(config, root, out=sys.stderr, done=()):
+def estimate(config, root, out=sys.stderr, done=(), measured=None):
+    """Prints and returns the wall time of the matrix's runs not in `done`. `measured`: shape -> processor
+    seconds of finished runs of that shape (measured_by_shape), preferred to the speed figures."""
+    measured = measured or {}
     path = os.path.join(root, config["speeds"])
-    if not os.path.exists(path):
+    speeds = {}
+    if os.path.exists(path):
+        with open(path) as f:
+            speeds = json.load(f)["shapes"]
+    elif not measured:
         print("study: no speed figures (%s); run study/measure_speeds.py for an estimate" % path, file=out)
         return None
-    with open(path) as f:
-        speeds = json.load(f)["shapes"]
     per_shape = {}
     unknown = []
     longest = 0.0
     for name, design, shape in run_matrix(config):
         if name in done:
             continue
-        seconds = run_seconds(config, speeds, shape)
+        if measured.get(shape):
+            seconds = sum(measured[shape]) / len(measured[shape])
+        else:
+            seconds = run_seconds(config, speeds, shape)
         if seconds is None:
             unknown.append(name)
             continue
@@ -72,13 +84,19 @@ def estimate(config, root, out=sys.stderr, done=()):
     # Runs at once share the total, but no run finishes before its own time: a single run is not halved.
     wall = max(total / parallel, longest) / speedup
     print("study: estimated time of the %d runs to do (fill %g kg, end time %g s, %d thread(s) per run, "
-          "%d at once), from %s:" % (sum(c for c, _ in per_shape.values()), config["fill_kg"], config["end_time"],
-                                     threads, parallel, config["speeds"]), file=out)
+          "%d at once), from %s%s:" % (sum(c for c, _ in per_shape.values()), config["fill_kg"],
+                                       config["end_time"], threads, parallel, config["speeds"],
+                                       " and the finished runs" if measured else ""), file=out)
     for shape, (count, seconds) in sorted(per_shape.items(), key=lambda kv: -kv[1][1]):
-        measured = speeds[shape]
+        if measured.get(shape):
+            print("  %-7s %2d runs x %9s  (mean processor time of %d finished %s run%s in this tree)"
+                  % (shape, count, duration(seconds / count), len(measured[shape]), shape,
+                     "s" if len(measured[shape]) > 1 else ""), file=out)
+            continue
+        figure = speeds[shape]
         print("  %-7s %2d runs x %9s  (%.3g body-steps/s measured at load %.1f)"
-              % (shape, count, duration(seconds / count), measured["body_steps_per_second"],
-                 measured["load_average_1min"]), file=out)
+              % (shape, count, duration(seconds / count), figure["body_steps_per_second"],
+                 figure["load_average_1min"]), file=out)
     if unknown:
         print("  no speed figure for: " + ", ".join(unknown), file=out)
     print("  total %s of one core; wall time about %s (an upper bound where runs stop early)"
@@ -86,17 +104,30 @@ def estimate(config, root, out=sys.stderr, done=()):
     return wall
 
 
-def run_status(results, run):
-    """The status its run.json gives a run in the results tree ("finished", "interrupted", "failed",
-    "running"), None when it has no run.json, "unreadable" when the file is not a run record."""
+def run_record(results, run):
+    """(status, processor seconds) of a run in the results tree, from one read of its run.json: the status
+    it gives ("finished", "interrupted", "failed", "running"), None when there is no run.json,
+    "unreadable" when the file is not a run record; the seconds from the last row of its frame timeline,
+    None when it has none."""
     try:
         with open(os.path.join(results, run, "run.json")) as f:
-            status = json.load(f).get("status")
+            record = json.load(f)
+        status = record.get("status")
     except FileNotFoundError:
-        return None
+        return None, None
     except (OSError, ValueError, AttributeError):
-        return "unreadable"
-    return status if isinstance(status, str) else "unreadable"
+        return "unreadable", None
+    try:
+        timeline = record["frame_timeline"]
+        cpu = float(timeline["rows"][-1][timeline["columns"].index("cpu_s")])
+    except (KeyError, IndexError, TypeError, ValueError):
+        cpu = None
+    return (status if isinstance(status, str) else "unreadable"), cpu
+
+
+def run_status(results, run):
+    """The status its run.json gives a run in the results tree (run_record)."""
+    return run_record(results, run)[0]
 
 
 def runs_with_results(results, runs):
@@ -111,19 +142,25 @@ def measured_seconds(results, runs):
     row of its frame timeline), and how many runs that is. Runs not finished there are skipped."""
     total, count = 0.0, 0
     for run in runs:
-        path = os.path.join(results, run, "run.json")
-        try:
-            with open(path) as f:
-                record = json.load(f)
-            timeline = record["frame_timeline"]
-            cpu = timeline["rows"][-1][timeline["columns"].index("cpu_s")]
-        except (OSError, ValueError, KeyError, IndexError, TypeError):
-            continue
-        if record.get("status") != "finished":
-            continue
-        total += cpu
-        count += 1
+        status, cpu = run_record(results, run)
+        if status == "finished" and cpu is not None:
+            total += cpu
+            count += 1
     return total, count
+
+
+def measured_by_shape(results, runs):
+    """shape -> processor seconds of each finished approach-#2 run of that shape among `runs` (run names
+    dN-SHAPE; the approach-#1 runs dN-SHAPE-cp1 are left out, their contact points cost differently)."""
+    by_shape = {}
+    for run in runs:
+        parts = run.split("-")
+        if len(parts) != 2:
+            continue
+        status, cpu = run_record(results, run)
+        if status == "finished" and cpu is not None:
+            by_shape.setdefault(parts[1], []).append(cpu)
+    return by_shape
 
 
 def duration(seconds):
@@ -155,7 +192,8 @@ def main():
         seconds, count = measured_seconds(args.results, runs)
         print("study: %d finished runs in %s took %s of processor time (their run.json)"
               % (count, args.results, duration(seconds)))
-    estimate(config, os.path.dirname(here), out=sys.stdout, done=done)
+    measured = measured_by_shape(args.results, runs) if args.results else None
+    estimate(config, os.path.dirname(here), out=sys.stdout, done=done, measured=measured)
 
 
 if __name__ == "__main__":

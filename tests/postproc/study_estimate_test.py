@@ -58,6 +58,25 @@ with tempfile.TemporaryDirectory() as root:
         failures.append("runs with results: %s; expected d1-sphere only" % with_results)
     if [estimate.run_status(results, r) for r in ("d2-sphere", "d4-sphere")] != ["running", None]:
         failures.append("run_status of a running run and of a directory without run.json")
+    # The finished runs of a shape give the runs of that shape still to do their mean processor time
+    # (30.5 and 12 s: 21.25 s each), in place of the speed figure; a running run and an approach-#1 run
+    # (its contact points cost differently) are not counted.
+    os.makedirs(os.path.join(results, "d1-ps3-cp1"))
+    with open(os.path.join(results, "d1-ps3-cp1", "run.json"), "w") as f:
+        json.dump({"status": "finished", "frame_timeline": {"columns": ["cpu_s"], "rows": [[500.0]]}}, f)
+    matrix = ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere", "d1-ps3-cp1"]
+    by_shape = estimate.measured_by_shape(results, matrix)
+    if by_shape != {"sphere": [30.5, 12.0]}:
+        failures.append("measured by shape: %s; expected sphere [30.5, 12.0] only" % by_shape)
+    wall = estimate.estimate(dict(base, only=["d2-sphere", "d4-sphere"]), root, out=io.StringIO(),
+                             measured=by_shape)
+    if abs(wall - 21.25) > 1e-9:
+        failures.append("two sphere runs from measured runs on 2 cores: wall %.2f s, expected 21.25 s" % wall)
+    # Without a speed file the measured shapes still give an estimate.
+    os.rename(os.path.join(root, "speeds.json"), os.path.join(root, "speeds.moved"))
+    wall = estimate.estimate(dict(base, only=["d2-sphere"]), root, out=io.StringIO(), measured=by_shape)
+    if wall is None or abs(wall - 21.25) > 1e-9:
+        failures.append("measured runs without a speed file: wall %s, expected 21.25 s" % wall)
 if failures:
     print("\n".join(failures))
     sys.exit(1)
