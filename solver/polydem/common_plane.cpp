@@ -388,6 +388,67 @@ bool certified_best(const PolyhedronView& a, const PolyhedronView& b, const Stat
   return ball_inside(a, b.vertices[cur.q], depth, slack) || ball_inside(b, a.vertices[cur.p], depth, slack);
 }
 
+// The parallelepiped certificate (common_plane.hpp): true when both bodies are parallelepipeds and no
+// direction can beat cur's gap by half the tie tolerance `tie`, so a round (which must beat it by `tie`)
+// would settle. K_A, K_B are the exact parallelepipeds spanned by the computed world centres and half
+// edges; every candidate's gap as the round computes it from the posed vertices is at most
+// max over K's separating axes of g_K plus the error budget below, and that maximum is taken over the
+// 15 axes (3 + 3 face normals, 9 cross products of edge directions), each with the sign towards B.
+bool parallelepiped_certified(const PolyhedronView& a, const PolyhedronView& b, const State& cur,
+                              double tie) {
+  const Parallelepiped* pa = a.shape->parallelepiped();
+  const Parallelepiped* pb = b.shape->parallelepiped();
+  if (!pa || !pb || !(cur.gap < -tie)) return false;
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  const double ra = a.shape->bounding_radius(), rb = b.shape->bounding_radius();
+  std::array<Vec3, 3> ea, eb;
+  double edges = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    ea[k] = a.rotation * pa->half_edges[k];
+    eb[k] = b.rotation * pb->half_edges[k];
+    edges += ea[k].norm() + eb[k].norm();
+  }
+  const Vec3 centres = (b.position + b.rotation * pb->centre) - (a.position + a.rotation * pa->centre);
+  // g_K(m) = m . centres - sum_k |m . ea_k| - sum_k |m . eb_k| (closed-form supports), Lipschitz in m
+  // with constant `lipschitz`; evaluated with a rounding error below `evaluation`.
+  const double lipschitz = centres.norm() + edges;
+  const double evaluation = 8.0 * eps * lipschitz;
+  // The posed vertices lie within `deviation` of K's corners (template deviation, pose rounding), and
+  // a round's gap (dot products of coordinates up to `reach`, climbs that end within rounding of the
+  // maximum) is within `code` of the exact gap of those vertices.
+  const double reach = std::max(a.position.norm() + ra, b.position.norm() + rb);
+  const double deviation = 1.01 * (pa->deviation + pb->deviation) +
+                           2.0 * eps * (a.position.norm() + b.position.norm()) + 20.0 * eps * (ra + rb);
+  const double code = 12.0 * deviation + 40.0 * eps * reach;
+  const double limit = cur.gap + 0.5 * tie - (deviation + code);
+  const double inner = pa->inner_radius + pb->inner_radius - 4.0 * eps * (ra + rb);
+  // Whether the axis m (unit up to rounding, within `angle` of K's exact axis) could beat the limit.
+  auto may_beat = [&](Vec3 m, double angle) {
+    double along = m.dot(centres);
+    if (along < 0.0) m = -m, along = -along;
+    const double slack = lipschitz * angle + evaluation;
+    if (-along - inner + slack > limit) return true;   // the sign away from B is not ruled out either
+    if (along - inner + slack <= limit) return false;  // the inscribed balls already bound it
+    double g = along;
+    for (int k = 0; k < 3; ++k) g -= std::abs(m.dot(ea[k])) + std::abs(m.dot(eb[k]));
+    return g + slack > limit;
+  };
+  for (int k = 0; k < 3; ++k) {
+    if (may_beat(a.rotation * pa->face_normals[k], 16.0 * eps)) return false;
+    if (may_beat(b.rotation * pb->face_normals[k], 16.0 * eps)) return false;
+  }
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const Vec3 c = ea[i].cross(eb[j]);
+      const double len = c.norm();
+      const double sine = len / (ea[i].norm() * eb[j].norm());
+      // Nearly parallel edges: the axis's direction is too uncertain to bound (see the rationale).
+      if (!(sine > 1e-6)) return false;
+      if (may_beat(c / len, 8.0 * eps / sine)) return false;
+    }
+  return true;
+}
+
 // Iterates FCP rounds from `cur` until no candidate beats the current gap by more than the tolerance.
 State fcp_iterate(const Search& search, State cur, const Vec3& shift, int max_iterations, int& iterations) {
   for (int it = 0; it < max_iterations; ++it) {
@@ -587,7 +648,8 @@ CommonPlane fast_common_plane(const PolyhedronView& a, const PolyhedronView& b, 
       State cur = start;
       for (int rounds = 0; rounds < s.fcp_warm_rounds; ++rounds) {
         ++iterations;
-        if (s.fcp_ball_certificate && certified_best(a, b, cur, tol)) {
+        if ((s.fcp_ball_certificate && certified_best(a, b, cur, tol)) ||
+            (s.fcp_parallelepiped_certificate && parallelepiped_certified(a, b, cur, tol))) {
           settled = certified = true;
           break;
         }

@@ -67,6 +67,22 @@
 //   instead of a round; the answer is the round's, so results do not change. The face planes stand for
 //   the solid less face_flatness() (twice, for safety); the rounding of these dot products (~1e-15 m
 //   at hopper coordinates) is far inside the tie tolerance a round must beat (1e-12 of the radii).
+// - Parallelepiped certificate (warm overlapping pairs of box-like shapes, our addition; it settles the
+//   edge-edge contacts the ball certificate cannot, half of those in a cube bed). A parallelepiped K has
+//   the closed-form support h(m) = m . c + sum_k |m . e_k| (half edges e_k), and two of them have 15
+//   separating axes: their 3 + 3 face normals and the 9 cross products e_i x f_j. For overlapping convex
+//   bodies the best plane's normal is a face normal of the Minkowski difference, which is one of these
+//   axes, so max over all m of g_K(m) is their maximum (each axis with the sign towards B; the other sign
+//   is below -(inscribed radii)). The posed vertices are within a bound of K's corners, so every
+//   candidate of a round has a gap, as the round computes it, at most that maximum plus an error budget:
+//   the template's deviation from K, the rounding of the pose and of the dot products (a multiple of the
+//   machine epsilon times the coordinates' magnitude), and the uncertainty of each computed axis (its
+//   direction error over the sine between the two edges, times the Lipschitz constant of g_K). If the
+//   maximum plus the budget stays below g(n) + tie/2, the round cannot beat n by the tie tolerance and is
+//   skipped; the answer is the round's, so results do not change. Near-parallel edge pairs, whose axis
+//   is too uncertain, and coordinates far from the origin, where the budget exceeds tie/2 (beyond about
+//   1.1 m for 25 mm bodies at the tolerance of 1e-12 of the radii; the hoppers' beds lie within 0.6 m),
+//   leave the round to run.
 // The returned gap is always a full scan at the returned normal, so it stays exact even for a template
 // whose merged faces are non-planar within PolyhedronBuildOptions::plane_tolerance, where a climb could
 // misjudge a candidate by that much. The sphere bound assumes, like face_normal(), that a view's position,
@@ -118,6 +134,8 @@ struct CommonPlaneSettings {
   // proves that no plane beats the current one, which is then the round's answer too. Off: always run
   // the round (the certificate's tests compare the two).
   bool fcp_ball_certificate = true;
+  // Likewise with the parallelepiped certificate (see the rationale), for pairs of box-like shapes.
+  bool fcp_parallelepiped_certificate = true;
   double separation_growth = 1.5;  // kappa > 1 (paper §3.2)
   int max_separation_rounds = 200;
   // Ties and improvements are judged against tolerance * (bounding radius of A + of B), m: vertices

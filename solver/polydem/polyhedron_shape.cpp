@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -317,6 +318,7 @@ PolyhedronShape PolyhedronShape::from_triangles(const std::vector<Vec3>& input_v
   for (const Vec3& v : shape.vertices_) shape.bounding_radius_ = std::max(shape.bounding_radius_, v.norm());
   shape.build_faces(loops, loop_triangle, where, tol.plane);
   shape.build_adjacency();
+  shape.find_parallelepiped();
   return shape;
 }
 
@@ -404,6 +406,50 @@ void PolyhedronShape::build_adjacency() {
   fill_csr(n, v_edges, vertex_edges_.offsets, vertex_edges_.items);
   fill_csr(n, v_faces, vertex_faces_.offsets, vertex_faces_.items);
   fill_csr(n, v_neigh, vertex_neighbours_.offsets, vertex_neighbours_.items);
+}
+
+// A vertex and its three neighbours span the candidate: half_edges from the corner's edges, the centre
+// at the corner plus all three. Every vertex must then be near a distinct corner centre + sum s_k
+// half_edges[k] (s_k = +-1), the signs read from its coordinates in the half-edge basis.
+void PolyhedronShape::find_parallelepiped() {
+  is_parallelepiped_ = false;
+  if (vertex_count() != 8 || face_count() != 6 || edge_count() != 12) return;
+  const auto first = vertex_neighbours(0);
+  if (first.size() != 3) return;
+  Parallelepiped p;
+  Vec3 sum = Vec3::Zero();
+  for (int k = 0; k < 3; ++k) {
+    p.half_edges[k] = 0.5 * (vertices_[first[k]] - vertices_[0]);
+    sum += p.half_edges[k];
+  }
+  p.centre = vertices_[0] + sum;
+  Mat3 basis;
+  for (int k = 0; k < 3; ++k) basis.col(k) = p.half_edges[k];
+  if (!(std::abs(basis.determinant()) > 1e-6 * std::pow(bounding_radius_, 3))) return;
+  const Mat3 to_basis = basis.inverse();
+  int seen = 0;
+  for (const Vec3& v : vertices_) {
+    const Vec3 t = to_basis * (v - p.centre);
+    Vec3 corner = p.centre;
+    int pattern = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double s = t[k] >= 0.0 ? 1.0 : -1.0;
+      corner += s * p.half_edges[k];
+      if (s > 0.0) pattern |= 1 << k;
+    }
+    if (seen & (1 << pattern)) return;  // two vertices at one corner
+    seen |= 1 << pattern;
+    p.deviation = std::max(p.deviation, (v - corner).norm());
+  }
+  if (!(p.deviation <= 1e-9 * bounding_radius_)) return;
+  p.inner_radius = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 n = p.half_edges[(k + 1) % 3].cross(p.half_edges[(k + 2) % 3]).normalized();
+    p.face_normals[k] = n;
+    p.inner_radius = std::min(p.inner_radius, std::abs(n.dot(p.half_edges[k])));
+  }
+  parallelepiped_ = p;
+  is_parallelepiped_ = true;
 }
 
 PolyhedronShape PolyhedronShape::read(const std::string& path, double scale,

@@ -50,6 +50,19 @@ struct PolyhedronEdge {
   std::array<int, 2> faces{};
 };
 
+// A shape that is a parallelepiped (a cube, a box, a rhombohedron) up to `deviation`: the solid
+// centre + sum t_k half_edges[k], |t_k| <= 1. The common plane uses it to prove a contact plane optimal
+// without a search round (common_plane.hpp, "Parallelepiped certificate"), because its support
+// function and its separating axes have closed forms.
+struct Parallelepiped {
+  Vec3 centre = Vec3::Zero();          // m, body frame
+  std::array<Vec3, 3> half_edges{};    // m, body frame
+  std::array<Vec3, 3> face_normals{};  // unit, body frame: face_normals[k] is perpendicular to
+                                       //   the two half edges other than k (sign arbitrary)
+  double inner_radius = 0.0;           // m: the ball of this radius about the centre is inside
+  double deviation = 0.0;              // m: largest distance of a vertex from its corner
+};
+
 // Mass properties in the body frame for a given density.
 struct PolyhedronMass {
   double mass = 0.0;                      // kg
@@ -99,6 +112,9 @@ class PolyhedronShape {
   // at most plane_tolerance * L for merged faces of a single-precision mesh. Whoever treats the face
   // planes as the solid's boundary allows this much.
   double face_flatness() const { return face_flatness_; }
+  // The parallelepiped this shape is, within 1e-9 of its bounding radius (8 vertices, 6 faces, 12 edges
+  // whose vertices are its corners); null for any other shape.
+  const Parallelepiped* parallelepiped() const { return is_parallelepiped_ ? &parallelepiped_ : nullptr; }
   double volume() const { return volume_; }  // m^3
   // Principal second moments of volume, i.e. the inertia for unit density (m^5), ascending.
   const Vec3& unit_principal_inertia() const { return unit_principal_inertia_; }
@@ -118,6 +134,7 @@ class PolyhedronShape {
   void build_faces(const std::vector<std::vector<int>>& loops, const std::vector<int>& loop_triangle,
                    const std::string& where, double plane_tolerance);
   void build_adjacency();
+  void find_parallelepiped();
   struct Csr {
     std::vector<int> offsets;  // size n + 1
     std::vector<int> items;
@@ -135,6 +152,8 @@ class PolyhedronShape {
   int triangle_count_ = 0;
   double bounding_radius_ = 0.0;
   double face_flatness_ = 0.0;
+  Parallelepiped parallelepiped_;
+  bool is_parallelepiped_ = false;
   double volume_ = 0.0;
   Vec3 unit_principal_inertia_ = Vec3::Zero();
   Mat3 input_rotation_ = Mat3::Identity();

@@ -321,6 +321,8 @@ TEST_F(CommonPlaneRandom, BallCertificateGivesTheRoundsAnswer) {
   int certified = 0, overlapping = 0;
   CommonPlaneSettings with, without;
   without.fcp_ball_certificate = false;
+  // The other certificate is off in both, so that this one is what differs.
+  with.fcp_parallelepiped_certificate = without.fcp_parallelepiped_certificate = false;
   for (int k = 0; k < count; ++k) {
     const std::uint64_t seed = 7000 + k;
     SplitMix64 rng(seed);
@@ -363,6 +365,78 @@ TEST_F(CommonPlaneRandom, BallCertificateGivesTheRoundsAnswer) {
   std::printf("ball certificate: %d of %d warm pairs (%d overlapping) settled without a round\n", certified,
               count, overlapping);
   EXPECT_GT(certified, overlapping / 5);
+}
+
+// The parallelepiped certificate, like the ball certificate, may only skip a round that would have
+// settled: on and off, every field of the plane must be bit for bit the same, for pairs of cubes, boxes
+// and sheared boxes (affine images of the cube) at resting overlaps one small step after the previous
+// plane, with a PS2 in a fifth of the pairs (where it must never fire). Where it fires the plane must be
+// the brute force's optimum. It must fire for most overlapping box pairs, edge-edge contacts among them
+// (those the ball certificate cannot settle), and never 1 km from the origin, where the rounding of the
+// coordinates exceeds the tie tolerance it has to stay within.
+TEST_F(CommonPlaneRandom, ParallelepipedCertificateGivesTheRoundsAnswer) {
+  const int count = 500;
+  CommonPlaneSettings with, without;
+  without.fcp_parallelepiped_certificate = false;
+  const PolyhedronShape& cube = (*paper_)[2];
+  const PolyhedronShape& ps2 = (*paper_)[1];
+  for (const double origin : {0.0, 1000.0}) {
+    int fired = 0, fired_edge_edge = 0, boxes_overlapping = 0, fired_ps2 = 0;
+    for (int k = 0; k < count; ++k) {
+      const std::uint64_t seed = 9000 + k;
+      SplitMix64 rng(seed);
+      auto pick = [&]() {
+        const double u = rng.uniform();
+        return u < 0.4 ? cube : u < 0.8 ? random_affine(cube, rng) : ps2;
+      };
+      const PolyhedronShape a = pick(), b = pick();
+      const bool boxes = a.parallelepiped() && b.parallelepiped();
+      const double scale = a.bounding_radius() + b.bounding_radius();
+      Mat3 ra = random_rotation(rng), rb = random_rotation(rng);
+      const Vec3 pa = Vec3::Constant(origin) + 0.01 * gaussian3(rng);
+      std::vector<Vec3> sa, sb;
+      const PolyhedronView va0 = make_polyhedron_view(a, pa, ra, sa);
+      PolyhedronView vb0 = make_polyhedron_view(b, pa, rb, sb);
+      const Vec3 u = random_unit(rng);
+      Vec3 pb = pa + (-common_plane_gap(va0, vb0, u)) * u;
+      const double overlap = rng.uniform(0.0, 0.01) * scale;
+      for (int move = 0; move < 4; ++move) {
+        vb0 = make_polyhedron_view(b, pb, rb, sb);
+        const CommonPlane cp = find_common_plane(va0, vb0, with);
+        pb += (-overlap - cp.gap) * cp.normal;
+      }
+      vb0 = make_polyhedron_view(b, pb, rb, sb);
+      const CommonPlaneWarmStart warm = warm_start(find_common_plane(va0, vb0, with));
+      ra = Eigen::AngleAxisd(1e-4, random_unit(rng)).toRotationMatrix() * ra;
+      pb += 1e-5 * random_unit(rng);
+      const PolyhedronView va = make_polyhedron_view(a, pa, ra, sa);
+      const PolyhedronView vb = make_polyhedron_view(b, pb, rb, sb);
+      const CommonPlane on = find_common_plane(va, vb, with, &warm);
+      const CommonPlane off = find_common_plane(va, vb, without, &warm);
+      EXPECT_TRUE(on.normal == off.normal && on.gap == off.gap && on.point == off.point &&
+                  on.vertex_a == off.vertex_a && on.vertex_b == off.vertex_b && on.feature == off.feature &&
+                  on.index_a == off.index_a && on.index_b == off.index_b && on.iterations == off.iterations)
+          << "seed " << seed << " at " << origin << " m: gap " << on.gap << " vs " << off.gap;
+      if (boxes && on.gap < 0.0) ++boxes_overlapping;
+      if (!on.certified || off.certified) continue;  // not settled by the parallelepiped certificate
+      ++fired;
+      if (!boxes) ++fired_ps2;
+      if (on.feature == CommonPlaneFeature::kEdgeEdge) ++fired_edge_edge;
+      const BruteForce bf = brute_force(va, vb, 0);
+      EXPECT_LE(bf.gap, on.gap + 1e-12 * scale) << "certified but not the best plane, seed " << seed;
+    }
+    std::printf(
+        "parallelepiped certificate at %g m: %d of %d overlapping box pairs settled without a round "
+        "(%d edge-edge)\n",
+        origin, fired, boxes_overlapping, fired_edge_edge);
+    EXPECT_EQ(fired_ps2, 0);
+    if (origin == 0.0) {
+      EXPECT_GT(fired, boxes_overlapping / 2);
+      EXPECT_GT(fired_edge_edge, 0);
+    } else {
+      EXPECT_EQ(fired, 0);
+    }
+  }
 }
 
 // apart_along is common_plane_gap's sign, and its value when apart, bit for bit: random pairs and

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -357,6 +358,52 @@ TEST(PolyhedronShape, ReadNamesTheFile) {
     EXPECT_EQ(std::string(e.what()).rfind(path.string() + ": ", 0), 0u) << e.what();
   }
   std::filesystem::remove(path);
+}
+
+// The parallelepiped the common plane's certificate relies on: a box's half edges and inscribed radius
+// from the closed form, a sheared box still one, and shapes that are not: the paper's PS1 and PS2, and
+// a frustum with a cube's counts (8 vertices, 6 faces, 12 edges) whose top is smaller than its base.
+TEST(PolyhedronShape, ParallelepipedOfABoxAShearAndNotOfAFrustum) {
+  std::vector<Vec3> v;
+  Tris t;
+  box_mesh(0.3, 0.7, 1.9, v, t);
+  const PolyhedronShape box = PolyhedronShape::from_triangles(v, t, "box");
+  const Parallelepiped* p = box.parallelepiped();
+  ASSERT_NE(p, nullptr);
+  std::vector<double> halves;
+  for (const Vec3& e : p->half_edges) halves.push_back(e.norm());
+  std::sort(halves.begin(), halves.end());
+  expect_rel(halves[0], 0.15, "half edge a/2");
+  expect_rel(halves[1], 0.35, "half edge b/2");
+  expect_rel(halves[2], 0.95, "half edge c/2");
+  expect_rel(p->inner_radius, 0.15, "inscribed radius min/2");
+  EXPECT_LT(p->centre.norm(), 1e-15);  // the body frame's origin is the centroid
+  EXPECT_LT(p->deviation, 1e-15);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(p->face_normals[k].norm(), 1.0, 1e-15);
+    EXPECT_NEAR(p->face_normals[k].dot(p->half_edges[(k + 1) % 3]), 0.0, 1e-15);
+    EXPECT_NEAR(p->face_normals[k].dot(p->half_edges[(k + 2) % 3]), 0.0, 1e-15);
+  }
+  // Sheared: x += 0.5 z. The half-thickness across the faces z = const is still c/2 = 0.95, across
+  // x = const faces (normal (1, 0, -0.5)/|.|) it is 0.15 / sqrt(1.25).
+  for (Vec3& x : v) x.x() += 0.5 * x.z();
+  const PolyhedronShape sheared = PolyhedronShape::from_triangles(v, t, "sheared box");
+  ASSERT_NE(sheared.parallelepiped(), nullptr);
+  expect_rel(sheared.parallelepiped()->inner_radius, 0.15 / std::sqrt(1.25), "sheared inscribed radius");
+  // Frustum: the top face (z = 1) shrunk about its centre.
+  box_mesh(1, 1, 1, v, t);
+  for (Vec3& x : v)
+    if (x.z() > 0.5) x = Vec3(0.5 + 0.6 * (x.x() - 0.5), 0.5 + 0.6 * (x.y() - 0.5), x.z());
+  const PolyhedronShape frustum = PolyhedronShape::from_triangles(v, t, "frustum");
+  EXPECT_EQ(frustum.vertex_count(), 8);
+  EXPECT_EQ(frustum.face_count(), 6);
+  EXPECT_EQ(frustum.parallelepiped(), nullptr);
+  const std::string meshes = std::string(POLYDEM_SOURCE_DIR) + "/meshes/";
+  const PolyhedronShape cube = PolyhedronShape::read(meshes + "cube.obj");
+  ASSERT_NE(cube.parallelepiped(), nullptr);
+  EXPECT_NEAR(cube.parallelepiped()->inner_radius, 0.0125 / std::sqrt(3.0), 1e-15);
+  EXPECT_EQ(PolyhedronShape::read(meshes + "ps1.obj").parallelepiped(), nullptr);
+  EXPECT_EQ(PolyhedronShape::read(meshes + "ps2.obj").parallelepiped(), nullptr);
 }
 
 }  // namespace
