@@ -399,7 +399,8 @@ bool parallelepiped_certified(const PolyhedronView& a, const PolyhedronView& b, 
   const Parallelepiped* pa = a.shape->parallelepiped();
   const Parallelepiped* pb = b.shape->parallelepiped();
   if (!pa || !pb || !(cur.gap < -tie)) return false;
-  constexpr double eps = std::numeric_limits<double>::epsilon();
+  // The unit roundoff: one operation's relative rounding error is at most this.
+  constexpr double eps = 0.5 * std::numeric_limits<double>::epsilon();
   const double ra = a.shape->bounding_radius(), rb = b.shape->bounding_radius();
   std::array<Vec3, 3> ea, eb;
   double edges = 0.0;
@@ -412,14 +413,17 @@ bool parallelepiped_certified(const PolyhedronView& a, const PolyhedronView& b, 
   // g_K(m) = m . centres - sum_k |m . ea_k| - sum_k |m . eb_k| (closed-form supports), Lipschitz in m
   // with constant `lipschitz`; evaluated with a rounding error below `evaluation`.
   const double lipschitz = centres.norm() + edges;
-  const double evaluation = 8.0 * eps * lipschitz;
+  const double evaluation = 16.0 * eps * lipschitz;
   // The posed vertices lie within `deviation` of K's corners (template deviation, pose rounding), and
-  // a round's gap (dot products of coordinates up to `reach`, climbs that end within rounding of the
-  // maximum) is within `code` of the exact gap of those vertices.
+  // a round's gap is within `code` of the exact gap of those vertices: its dot products of coordinates
+  // up to `reach` round by 3 eps reach; its climbs end at a vertex that no neighbour beats in floating
+  // point, which on a parallelepiped is within 3 (2 deviation + 6 eps reach) of the maximum, so each
+  // support is within 8 deviation + 21 eps reach and the gap within twice that; and a candidate normal
+  // is unit only to 2 eps (4 eps lipschitz).
   const double reach = std::max(a.position.norm() + ra, b.position.norm() + rb);
   const double deviation = 1.01 * (pa->deviation + pb->deviation) +
                            2.0 * eps * (a.position.norm() + b.position.norm()) + 20.0 * eps * (ra + rb);
-  const double code = 12.0 * deviation + 40.0 * eps * reach;
+  const double code = 16.0 * deviation + 48.0 * eps * reach + 4.0 * eps * lipschitz;
   const double limit = cur.gap + 0.5 * tie - (deviation + code);
   const double inner = pa->inner_radius + pb->inner_radius - 4.0 * eps * (ra + rb);
   // Whether the axis m (unit up to rounding, within `angle` of K's exact axis) could beat the limit.
@@ -433,9 +437,12 @@ bool parallelepiped_certified(const PolyhedronView& a, const PolyhedronView& b, 
     for (int k = 0; k < 3; ++k) g -= std::abs(m.dot(ea[k])) + std::abs(m.dot(eb[k]));
     return g + slack > limit;
   };
+  // A face axis turned into world space is within a few epsilon, over the sine between the half edges
+  // it is normal to, of K's own (the cross product of those two world half edges).
+  const double face_a = 32.0 * eps / pa->min_sine, face_b = 32.0 * eps / pb->min_sine;
   for (int k = 0; k < 3; ++k) {
-    if (may_beat(a.rotation * pa->face_normals[k], 16.0 * eps)) return false;
-    if (may_beat(b.rotation * pb->face_normals[k], 16.0 * eps)) return false;
+    if (may_beat(a.rotation * pa->face_normals[k], face_a)) return false;
+    if (may_beat(b.rotation * pb->face_normals[k], face_b)) return false;
   }
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
@@ -444,7 +451,7 @@ bool parallelepiped_certified(const PolyhedronView& a, const PolyhedronView& b, 
       const double sine = len / (ea[i].norm() * eb[j].norm());
       // Nearly parallel edges: the axis's direction is too uncertain to bound (see the rationale).
       if (!(sine > 1e-6)) return false;
-      if (may_beat(c / len, 8.0 * eps / sine)) return false;
+      if (may_beat(c / len, 16.0 * eps / sine)) return false;
     }
   return true;
 }

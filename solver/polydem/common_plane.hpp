@@ -80,8 +80,9 @@
 //   direction error over the sine between the two edges, times the Lipschitz constant of g_K). If the
 //   maximum plus the budget stays below g(n) + tie/2, the round cannot beat n by the tie tolerance and is
 //   skipped; the answer is the round's, so results do not change. Near-parallel edge pairs, whose axis
-//   is too uncertain, and coordinates far from the origin, where the budget exceeds tie/2 (beyond about
-//   1.1 m for 25 mm bodies at the tolerance of 1e-12 of the radii; the hoppers' beds lie within 0.6 m),
+//   is too uncertain, and coordinates far from the origin, where the budget exceeds tie/2 (for 25 mm bodies
+//   at the tolerance of 1e-12 of the radii it fades out between about 0.8 and 1 m from the origin; the
+//   hoppers' beds lie within 0.6 m),
 //   leave the round to run.
 // The returned gap is always a full scan at the returned normal, so it stays exact even for a template
 // whose merged faces are non-planar within PolyhedronBuildOptions::plane_tolerance, where a climb could

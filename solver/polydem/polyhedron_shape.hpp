@@ -61,6 +61,7 @@ struct Parallelepiped {
                                        //   the two half edges other than k (sign arbitrary)
   double inner_radius = 0.0;           // m: the ball of this radius about the centre is inside
   double deviation = 0.0;              // m: largest distance of a vertex from its corner
+  double min_sine = 0.0;               // smallest sine of the angle between two half edges (1: a box)
 };
 
 // Mass properties in the body frame for a given density.

@@ -372,15 +372,16 @@ TEST_F(CommonPlaneRandom, BallCertificateGivesTheRoundsAnswer) {
 // and sheared boxes (affine images of the cube) at resting overlaps one small step after the previous
 // plane, with a PS2 in a fifth of the pairs (where it must never fire). Where it fires the plane must be
 // the brute force's optimum. It must fire for most overlapping box pairs, edge-edge contacts among them
-// (those the ball certificate cannot settle), and never 1 km from the origin, where the rounding of the
-// coordinates exceeds the tie tolerance it has to stay within.
+// (those the ball certificate cannot settle), at the origin and 0.3 m from it along each axis (0.52 m
+// away, where a hopper's bed lies), and never 1 km from the origin, where the rounding of the coordinates
+// exceeds the tie tolerance it has to stay within.
 TEST_F(CommonPlaneRandom, ParallelepipedCertificateGivesTheRoundsAnswer) {
   const int count = 500;
   CommonPlaneSettings with, without;
   without.fcp_parallelepiped_certificate = false;
   const PolyhedronShape& cube = (*paper_)[2];
   const PolyhedronShape& ps2 = (*paper_)[1];
-  for (const double origin : {0.0, 1000.0}) {
+  for (const double origin : {0.0, 0.3, 1000.0}) {
     int fired = 0, fired_edge_edge = 0, boxes_overlapping = 0, fired_ps2 = 0;
     for (int k = 0; k < count; ++k) {
       const std::uint64_t seed = 9000 + k;
@@ -430,7 +431,7 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateGivesTheRoundsAnswer) {
         "(%d edge-edge)\n",
         origin, fired, boxes_overlapping, fired_edge_edge);
     EXPECT_EQ(fired_ps2, 0);
-    if (origin == 0.0) {
+    if (origin < 1.0) {  // at the origin and at a hopper bed's coordinates
       EXPECT_GT(fired, boxes_overlapping / 2);
       EXPECT_GT(fired_edge_edge, 0);
     } else {
