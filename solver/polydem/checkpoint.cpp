@@ -452,6 +452,10 @@ void check_checkpoint_state(const Checkpoint& c, const Scene& scene, const std::
       bad("body " + std::to_string(i) + " is not made as its template " + shape.name);
     if (i > 0 && w.id[i] <= w.id[i - 1]) bad("body ids out of order");
     if (w.id[i] < 0 || w.id[i] >= w.next_id) bad("body id " + std::to_string(w.id[i]));
+    // Poses are rotations: a quaternion far from unit length (an edited file) would scale the bodies
+    // and overflow their vertices.
+    if (!(std::abs(w.orientation[i].norm() - 1.0) <= 1e-6))
+      bad("body " + std::to_string(i) + " has an orientation that is not a unit quaternion");
     if ((w.position[i].array() < lo.array() - reach).any() ||
         (w.position[i].array() > hi.array() + reach).any())
       bad("body " + std::to_string(i) + " is " + std::to_string(reach) + " m beyond the walls");
@@ -459,6 +463,14 @@ void check_checkpoint_state(const Checkpoint& c, const Scene& scene, const std::
     if ((w.velocity[i].norm() + w.force[i].norm() * w.inv_mass[i] * scene.time_step) * scene.time_step >
         reach)
       bad("body " + std::to_string(i) + " moves " + std::to_string(reach) + " m in one step");
+    // Nor turn it absurdly: the free rotation's half-turn tangents must stay far from overflowing (an
+    // edited angular momentum of 1e200 made the next orientation NaN).
+    if (w.rotates[i]) {
+      const Vec3 momentum = w.angular_momentum[i] + w.torque[i] * (0.5 * scene.time_step);
+      const Vec3 spin = w.inv_inertia[i].cwiseProduct(w.orientation[i].conjugate() * momentum);
+      if (!(spin.norm() * scene.time_step <= 1e3))
+        bad("body " + std::to_string(i) + " turns more than 1000 rad in one step");
+    }
   }
   if (w.wall_offset.size() != scene.walls.size() || w.wall_velocity.size() != scene.walls.size())
     bad(std::to_string(w.wall_offset.size()) + " wall poses for " + std::to_string(scene.walls.size()) +
@@ -519,7 +531,9 @@ void check_checkpoint_state(const Checkpoint& c, const Scene& scene, const std::
       basis.wall_offset.size() != scene.walls.size())
     bad("the neighbour basis has " + std::to_string(basis.position.size()) + " bodies");
   for (std::size_t i = 0; i < n; ++i) {
-    if (!basis.orientation[i].coeffs().allFinite() || (basis.position[i] - w.position[i]).norm() > reach)
+    if (!basis.orientation[i].coeffs().allFinite() ||
+        !(std::abs(basis.orientation[i].norm() - 1.0) <= 1e-6) ||
+        (basis.position[i] - w.position[i]).norm() > reach)
       bad("the neighbour basis of body " + std::to_string(i));
   }
   for (std::size_t k = 0; k < basis.wall_offset.size(); ++k) {

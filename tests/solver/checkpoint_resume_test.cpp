@@ -225,6 +225,40 @@ TEST_F(CheckpointRefusal, EditedContentsWithAValidChecksum) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("does not fit the scene: pair"), std::string::npos) << e.what();
   }
+  // An orientation that is not a rotation (the fuzz target's finding: a scaled quaternion overflowed the
+  // posed vertices, and the common plane then indexed vertex -1).
+  Checkpoint q = decode_checkpoint(bytes_, "ckpt");
+  ASSERT_GT(q.world.body_count(), 1u);
+  q.world.orientation[1].coeffs() *= 1.001;
+  try {
+    check_checkpoint(q, current_origin(scene_, "scene.cfg", {}), scene_, "ckpt");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("body 1 has an orientation that is not a unit quaternion"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// A rotating body whose angular momentum would overflow the next free rotation (the checkpoint fuzz
+// target's finding: every number finite, the next orientation NaN, then the common plane indexed vertex
+// -1) is refused, naming the body.
+TEST(CheckpointState, AnAngularMomentumThatWouldOverflowTheTurnIsRefused) {
+  const Scene scene = shape_scene("ps3", 0.25);
+  Stepper run(scene, 1);
+  run.step_to(300);
+  const std::string bytes = run.checkpoint();
+  EXPECT_NO_THROW(check_checkpoint_state(decode_checkpoint(bytes, "ckpt"), scene, "ckpt"));
+  Checkpoint c = decode_checkpoint(bytes, "ckpt");
+  ASSERT_TRUE(c.world.rotates[2]);
+  c.world.angular_momentum[2] = Vec3(1e200, 0.0, 0.0);
+  try {
+    check_checkpoint_state(c, scene, "ckpt");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("body 2 turns more than 1000 rad in one step"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
