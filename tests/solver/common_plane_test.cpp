@@ -440,6 +440,63 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateGivesTheRoundsAnswer) {
   }
 }
 
+// The same on the configurations of a resting box bed, where the certificate's uncertain cases are:
+// boxes turned against each other by 1e-2 to 1e-9 rad (edges nearly parallel, faces nearly flush),
+// pressed together along one of A's face normals with an offset across it, overlaps up to 5 % of the
+// radii, and warm starts one small step old. Planes bit for bit equal with it on and off; where it
+// fires, the brute force's optimum.
+TEST_F(CommonPlaneRandom, ParallelepipedCertificateOnNearlyAlignedBoxes) {
+  const int count = 400;
+  CommonPlaneSettings with, without;
+  without.fcp_parallelepiped_certificate = false;
+  const PolyhedronShape& cube = (*paper_)[2];
+  int fired = 0, overlapping = 0;
+  for (int k = 0; k < count; ++k) {
+    const std::uint64_t seed = 12000 + k;
+    SplitMix64 rng(seed);
+    const PolyhedronShape a = rng.uniform() < 0.5 ? cube : random_affine(cube, rng);
+    const PolyhedronShape& b = a;
+    const double scale = a.bounding_radius() + b.bounding_radius();
+    const double tilt = std::pow(10.0, -rng.uniform(2.0, 9.0));
+    Mat3 ra = random_rotation(rng);
+    Mat3 rb = ra * Eigen::AngleAxisd(tilt, random_unit(rng)).toRotationMatrix();
+    const Vec3 pa = Vec3(0.1, -0.05, 0.3) + 0.01 * gaussian3(rng);
+    const Vec3 axis = ra * a.faces()[static_cast<int>(rng.uniform() * a.face_count())].normal;
+    const Vec3 across = axis.cross(random_unit(rng)).normalized();
+    std::vector<Vec3> sa, sb;
+    const PolyhedronView va0 = make_polyhedron_view(a, pa, ra, sa);
+    Vec3 pb = pa + rng.uniform(0.0, 0.6) * a.bounding_radius() * across;
+    PolyhedronView vb0 = make_polyhedron_view(b, pb, rb, sb);
+    pb += (-common_plane_gap(va0, vb0, axis)) * axis;
+    const double overlap = rng.uniform(0.0, 0.05) * scale;
+    for (int move = 0; move < 4; ++move) {
+      vb0 = make_polyhedron_view(b, pb, rb, sb);
+      const CommonPlane cp = find_common_plane(va0, vb0, with);
+      pb += (-overlap - cp.gap) * cp.normal;
+    }
+    vb0 = make_polyhedron_view(b, pb, rb, sb);
+    const CommonPlaneWarmStart warm = warm_start(find_common_plane(va0, vb0, with));
+    rb = Eigen::AngleAxisd(std::pow(10.0, -rng.uniform(4.0, 8.0)), random_unit(rng)).toRotationMatrix() * rb;
+    pb += 1e-6 * random_unit(rng);
+    const PolyhedronView va = make_polyhedron_view(a, pa, ra, sa);
+    const PolyhedronView vb = make_polyhedron_view(b, pb, rb, sb);
+    const CommonPlane on = find_common_plane(va, vb, with, &warm);
+    const CommonPlane off = find_common_plane(va, vb, without, &warm);
+    EXPECT_TRUE(on.normal == off.normal && on.gap == off.gap && on.point == off.point &&
+                on.vertex_a == off.vertex_a && on.vertex_b == off.vertex_b && on.feature == off.feature &&
+                on.index_a == off.index_a && on.index_b == off.index_b && on.iterations == off.iterations)
+        << "seed " << seed << ", tilt " << tilt << ": gap " << on.gap << " vs " << off.gap;
+    if (on.gap < 0.0) ++overlapping;
+    if (!on.certified || off.certified) continue;
+    ++fired;
+    const BruteForce bf = brute_force(va, vb, 0);
+    EXPECT_LE(bf.gap, on.gap + 1e-12 * scale) << "certified but not the best plane, seed " << seed;
+  }
+  std::printf("parallelepiped certificate, nearly aligned boxes: %d of %d overlapping pairs settled by it\n",
+              fired, overlapping);
+  EXPECT_GT(overlapping, count / 2);
+}
+
 // apart_along is common_plane_gap's sign, and its value when apart, bit for bit: random pairs and
 // normals from well apart to well overlapping, and the touching case g = 0 exactly (not apart).
 TEST_F(CommonPlaneRandom, ApartAlongIsTheGapsSign) {
