@@ -1,5 +1,6 @@
 #include "polydem/contact_points.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace polydem {
@@ -12,6 +13,37 @@ bool inside(const PolyhedronView& body, const Vec3& x, double tol) {
   for (const PolyhedronFace& f : faces) {
     if (f.normal.dot(local) > f.offset + tol) return false;
   }
+  return true;
+}
+
+// The vertices of `v` beyond the plane (beyond(i)), in index order, into `out`, as a scan of every vertex
+// would list them, but visiting only those near it: a flood fill from `start` over the vertices with
+// near(i) (within a margin of the plane on the far side too), each then tested exactly. On a convex
+// polyhedron every vertex beyond the plane has a path of rising n . x to the extreme vertex, and along it
+// the computed values stay within rounding, and twice the faces' flatness, of rising, so the margin
+// (far above both) keeps the path inside the fill. False, with `out` untouched, when `start` is not near
+// the plane (a caller's plane without its extreme vertices): then scan.
+template <class Near, class Beyond>
+bool vertices_beyond(const PolyhedronView& v, int start, Near near, Beyond beyond,
+                     ContactPointScratch& scratch, std::vector<int>& out) {
+  const int n = static_cast<int>(v.vertices.size());
+  if (start < 0 || start >= n || !near(start)) return false;
+  scratch.visited.assign(n, 0);
+  scratch.stack.clear();
+  scratch.stack.push_back(start);
+  scratch.visited[start] = 1;
+  out.clear();
+  while (!scratch.stack.empty()) {
+    const int i = scratch.stack.back();
+    scratch.stack.pop_back();
+    if (beyond(i)) out.push_back(i);
+    for (int j : v.shape->vertex_neighbours(i))
+      if (!scratch.visited[j] && near(j)) {
+        scratch.visited[j] = 1;
+        scratch.stack.push_back(j);
+      }
+  }
+  std::sort(out.begin(), out.end());
   return true;
 }
 
@@ -40,34 +72,52 @@ void find_contact_points(const PolyhedronView& a, const PolyhedronView& b, const
   const int na = static_cast<int>(a.vertices.size()), nb = static_cast<int>(b.vertices.size());
   const bool refined = settings.method == ContactPointMethod::kInsideVerticesAndEdgeCrossings;
 
+  // Step 1's candidates, found from the plane's extreme vertices (vertices_beyond) or by a scan.
+  auto beyond_a = [&](int i) { return n.dot(a.vertices[i]) > offset; };
+  auto beyond_b = [&](int j) { return n.dot(b.vertices[j]) < offset; };
+  const double margin_a = 1e-9 * scale + 4.0 * a.shape->face_flatness();
+  const double margin_b = 1e-9 * scale + 4.0 * b.shape->face_flatness();
+  auto near_a = [&](int i) { return n.dot(a.vertices[i]) > offset - margin_a; };
+  auto near_b = [&](int j) { return n.dot(b.vertices[j]) < offset + margin_b; };
+  auto scan = [](int count, auto beyond, std::vector<int>& list) {
+    list.clear();
+    for (int i = 0; i < count; ++i)
+      if (beyond(i)) list.push_back(i);
+  };
+  if (!vertices_beyond(a, plane.vertex_a, near_a, beyond_a, scratch, scratch.list_a))
+    scan(na, beyond_a, scratch.list_a);
+  if (!vertices_beyond(b, plane.vertex_b, near_b, beyond_b, scratch, scratch.list_b))
+    scan(nb, beyond_b, scratch.list_b);
   scratch.candidate_a.assign(na, 0);
   scratch.candidate_b.assign(nb, 0);
-  for (int i = 0; i < na; ++i) {
-    if (n.dot(a.vertices[i]) <= offset) continue;
+  for (int i : scratch.list_a) {
     scratch.candidate_a[i] = 1;
     if (!refined || inside(b, a.vertices[i], inside_tol))
       add_point(out, {project(a.vertices[i]), overlap, ContactPointSource::kVertexOfA, i, -1}, merge);
   }
-  for (int j = 0; j < nb; ++j) {
-    if (n.dot(b.vertices[j]) >= offset) continue;
+  for (int j : scratch.list_b) {
     scratch.candidate_b[j] = 1;
     if (!refined || inside(a, b.vertices[j], inside_tol))
       add_point(out, {project(b.vertices[j]), overlap, ContactPointSource::kVertexOfB, -1, j}, merge);
   }
   if (!refined) return;
 
-  scratch.edges_a.clear();
-  scratch.edges_b.clear();
+  // Step 3's edges, in index order: each edge between two candidates from its lower end.
   const auto& ea = a.shape->edges();
   const auto& eb = b.shape->edges();
-  for (int e = 0; e < static_cast<int>(ea.size()); ++e) {
-    if (scratch.candidate_a[ea[e].vertices[0]] && scratch.candidate_a[ea[e].vertices[1]])
-      scratch.edges_a.push_back(e);
-  }
-  for (int e = 0; e < static_cast<int>(eb.size()); ++e) {
-    if (scratch.candidate_b[eb[e].vertices[0]] && scratch.candidate_b[eb[e].vertices[1]])
-      scratch.edges_b.push_back(e);
-  }
+  auto relevant = [](const PolyhedronView& v, const std::vector<int>& list,
+                     const std::vector<char>& candidate, std::vector<int>& edges) {
+    edges.clear();
+    for (int i : list)
+      for (int e : v.shape->vertex_edges(i)) {
+        const PolyhedronEdge& ed = v.shape->edges()[e];
+        const int k = ed.vertices[0] == i ? ed.vertices[1] : ed.vertices[0];
+        if (k > i && candidate[k]) edges.push_back(e);
+      }
+    std::sort(edges.begin(), edges.end());
+  };
+  relevant(a, scratch.list_a, scratch.candidate_a, scratch.edges_a);
+  relevant(b, scratch.list_b, scratch.candidate_b, scratch.edges_b);
   if (!scratch.edges_a.empty() && !scratch.edges_b.empty()) {
     // 2D coordinates in the plane: (u, v) orthonormal to n.
     Eigen::Index k = 0;

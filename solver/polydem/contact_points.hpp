@@ -41,6 +41,11 @@
 // overlap is not silently ignored.
 //
 // Hot path: output and working arrays are caller-owned and reused; nothing allocates once they have grown.
+// Step 1 does not scan every vertex: the candidates beyond the plane are a flood fill from the plane's
+// extreme vertices (CommonPlane::vertex_a/b) over the vertices near it, in index order as a scan would
+// list them (contact_points.cpp, vertices_beyond), and step 3's edges are those around the candidates.
+// The points, their order and so the forces are unchanged; PS1, 58 vertices and 120 edges a body, saves
+// most (its study bed replayed 1.09 times faster). A plane without its extreme vertices is scanned.
 #pragma once
 
 #include <vector>
@@ -73,6 +78,9 @@ struct ContactPoint {
 // Working arrays for find_contact_points, kept by the caller between calls.
 struct ContactPointScratch {
   std::vector<char> candidate_a, candidate_b;
+  std::vector<int> list_a, list_b;  // the candidates in index order
+  std::vector<char> visited;        // the flood fill that finds them
+  std::vector<int> stack;
   std::vector<int> edges_a, edges_b;
   // B's relevant edges in the plane's 2D coordinates, each projected once instead of once per edge of A.
   struct Edge2d {

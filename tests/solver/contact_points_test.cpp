@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+
+#include "polydem/common_plane.hpp"
 
 namespace polydem {
 namespace {
@@ -210,6 +213,62 @@ TEST_F(ContactPoints, ScratchAndOutputAreReused) {
   EXPECT_EQ(out.data(), data);
   EXPECT_EQ(scratch_.candidate_a.data(), flags);
   EXPECT_EQ(out.size(), 4u);
+}
+
+// The candidates are found by a flood fill from the plane's extreme vertices (contact_points.cpp,
+// vertices_beyond); a plane without them (vertex indices -1) takes the scan of every vertex. Both must
+// give the same points in the same order, for both approaches, on random overlapping pairs of the
+// paper's three shapes (a flood fill that missed a candidate would drop or reorder a point).
+TEST(ContactPointCandidates, FloodFillFindsWhatTheScanFinds) {
+  const std::vector<PolyhedronShape> shapes = {PolyhedronShape::read(kMeshes + "ps1.obj"),
+                                               PolyhedronShape::read(kMeshes + "ps2.obj"),
+                                               PolyhedronShape::read(kMeshes + "cube.obj")};
+  ContactPointScratch scratch;
+  std::vector<ContactPoint> filled, scanned;
+  std::uint64_t state = 12345;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  auto rotation = [&] {
+    return Eigen::Quaterniond(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5, uniform() - 0.5)
+        .normalized()
+        .toRotationMatrix();
+  };
+  int compared = 0, points = 0;
+  for (int k = 0; k < 600; ++k) {
+    const PolyhedronShape& a = shapes[k % 3];
+    const PolyhedronShape& b = shapes[(k / 3) % 3];
+    std::vector<Vec3> sa, sb;
+    const Vec3 pa(0.2 * uniform(), 0.1 * uniform(), 0.4 * uniform());
+    const Vec3 dir = Vec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5).normalized();
+    const Vec3 pb = pa + (0.6 + 0.4 * uniform()) * (a.bounding_radius() + b.bounding_radius()) * dir;
+    const PolyhedronView va = make_polyhedron_view(a, pa, rotation(), sa);
+    const PolyhedronView vb = make_polyhedron_view(b, pb, rotation(), sb);
+    const CommonPlane plane = find_common_plane(va, vb, CommonPlaneSettings{});
+    if (!(plane.gap < 0.0)) continue;
+    CommonPlane bare = plane;
+    bare.vertex_a = bare.vertex_b = -1;
+    for (ContactPointMethod m :
+         {ContactPointMethod::kPenetratingVertices, ContactPointMethod::kInsideVerticesAndEdgeCrossings}) {
+      ContactPointSettings settings;
+      settings.method = m;
+      find_contact_points(va, vb, plane, settings, scratch, filled);
+      find_contact_points(va, vb, bare, settings, scratch, scanned);
+      ASSERT_EQ(filled.size(), scanned.size()) << "pair " << k;
+      for (std::size_t i = 0; i < filled.size(); ++i) {
+        EXPECT_TRUE(filled[i].position == scanned[i].position && filled[i].source == scanned[i].source &&
+                    filled[i].feature_a == scanned[i].feature_a &&
+                    filled[i].feature_b == scanned[i].feature_b)
+            << "pair " << k << " point " << i;
+      }
+      points += static_cast<int>(filled.size());
+    }
+    ++compared;
+  }
+  EXPECT_GT(compared, 200);
+  std::printf("contact point candidates: %d overlapping pairs, %d points, flood fill = scan\n", compared,
+              points);
 }
 
 }  // namespace
