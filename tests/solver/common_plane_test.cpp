@@ -310,6 +310,28 @@ TEST_F(CommonPlaneRandom, WarmStartAfterALargeStepEqualsCold) {
   run_warm_equals_cold(300, 6000, *paper_, 5e-4, 5e-2);
 }
 
+// Moves B (at pb, turned rb) along the plane's normal until the common plane of A (va0) and B overlaps
+// by `overlap` (a few moves: the normal turns), and returns that plane as a warm start; sb holds B's
+// vertices.
+CommonPlaneWarmStart press_to_overlap(const PolyhedronView& va0, const PolyhedronShape& b, const Mat3& rb,
+                                      double overlap, const CommonPlaneSettings& settings, Vec3& pb,
+                                      std::vector<Vec3>& sb) {
+  for (int move = 0; move < 4; ++move) {
+    const PolyhedronView vb0 = make_polyhedron_view(b, pb, rb, sb);
+    const CommonPlane cp = find_common_plane(va0, vb0, settings);
+    pb += (-overlap - cp.gap) * cp.normal;
+  }
+  return warm_start(find_common_plane(va0, make_polyhedron_view(b, pb, rb, sb), settings));
+}
+
+// Every field of two planes bit for bit (and the rounds taken, with `iterations`).
+bool same_plane(const CommonPlane& on, const CommonPlane& off, bool iterations = false) {
+  return on.normal == off.normal && on.gap == off.gap && on.point == off.point &&
+         on.vertex_a == off.vertex_a && on.vertex_b == off.vertex_b && on.feature == off.feature &&
+         on.index_a == off.index_a && on.index_b == off.index_b &&
+         (!iterations || on.iterations == off.iterations);
+}
+
 // The inscribed-ball certificate skips the confirming round of a warm overlapping pair only where the
 // round would have settled: with it on and off, every field of the plane must be bit for bit the same
 // (the solver's state hashes rest on that), on paper shapes, their affine images and random hulls at
@@ -337,13 +359,7 @@ TEST_F(CommonPlaneRandom, BallCertificateGivesTheRoundsAnswer) {
     Vec3 pb = pa + (-common_plane_gap(va0, vb0, u)) * u;  // touching along u, apart along the CP
     // Then along the plane's normal until the CP overlap is the target (a few moves: the normal turns).
     const double overlap = rng.uniform(0.0, 0.01) * scale;
-    for (int move = 0; move < 4; ++move) {
-      vb0 = make_polyhedron_view(b, pb, rb, sb);
-      const CommonPlane cp = find_common_plane(va0, vb0, with);
-      pb += (-overlap - cp.gap) * cp.normal;
-    }
-    vb0 = make_polyhedron_view(b, pb, rb, sb);
-    const CommonPlaneWarmStart warm = warm_start(find_common_plane(va0, vb0, with));
+    const CommonPlaneWarmStart warm = press_to_overlap(va0, b, rb, overlap, with, pb, sb);
     // One step at 1 m/s and 10 rad/s with dt = 1e-5 s.
     ra = Eigen::AngleAxisd(1e-4, random_unit(rng)).toRotationMatrix() * ra;
     pb += 1e-5 * random_unit(rng);
@@ -352,10 +368,7 @@ TEST_F(CommonPlaneRandom, BallCertificateGivesTheRoundsAnswer) {
     const CommonPlane on = find_common_plane(va, vb, with, &warm);
     const CommonPlane off = find_common_plane(va, vb, without, &warm);
     EXPECT_FALSE(off.certified);
-    EXPECT_TRUE(on.normal == off.normal && on.gap == off.gap && on.point == off.point &&
-                on.vertex_a == off.vertex_a && on.vertex_b == off.vertex_b && on.feature == off.feature &&
-                on.index_a == off.index_a && on.index_b == off.index_b)
-        << "seed " << seed << ": gap " << on.gap << " vs " << off.gap;
+    EXPECT_TRUE(same_plane(on, off)) << "seed " << seed << ": gap " << on.gap << " vs " << off.gap;
     if (on.gap < 0.0) ++overlapping;
     if (!on.certified) continue;
     ++certified;
@@ -401,22 +414,14 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateGivesTheRoundsAnswer) {
       const Vec3 u = random_unit(rng);
       Vec3 pb = pa + (-common_plane_gap(va0, vb0, u)) * u;
       const double overlap = rng.uniform(0.0, 0.01) * scale;
-      for (int move = 0; move < 4; ++move) {
-        vb0 = make_polyhedron_view(b, pb, rb, sb);
-        const CommonPlane cp = find_common_plane(va0, vb0, with);
-        pb += (-overlap - cp.gap) * cp.normal;
-      }
-      vb0 = make_polyhedron_view(b, pb, rb, sb);
-      const CommonPlaneWarmStart warm = warm_start(find_common_plane(va0, vb0, with));
+      const CommonPlaneWarmStart warm = press_to_overlap(va0, b, rb, overlap, with, pb, sb);
       ra = Eigen::AngleAxisd(1e-4, random_unit(rng)).toRotationMatrix() * ra;
       pb += 1e-5 * random_unit(rng);
       const PolyhedronView va = make_polyhedron_view(a, pa, ra, sa);
       const PolyhedronView vb = make_polyhedron_view(b, pb, rb, sb);
       const CommonPlane on = find_common_plane(va, vb, with, &warm);
       const CommonPlane off = find_common_plane(va, vb, without, &warm);
-      EXPECT_TRUE(on.normal == off.normal && on.gap == off.gap && on.point == off.point &&
-                  on.vertex_a == off.vertex_a && on.vertex_b == off.vertex_b && on.feature == off.feature &&
-                  on.index_a == off.index_a && on.index_b == off.index_b && on.iterations == off.iterations)
+      EXPECT_TRUE(same_plane(on, off, true))
           << "seed " << seed << " at " << origin << " m: gap " << on.gap << " vs " << off.gap;
       if (boxes && on.gap < 0.0) ++boxes_overlapping;
       if (!on.certified || off.certified) continue;  // not settled by the parallelepiped certificate
@@ -469,22 +474,14 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateOnNearlyAlignedBoxes) {
     PolyhedronView vb0 = make_polyhedron_view(b, pb, rb, sb);
     pb += (-common_plane_gap(va0, vb0, axis)) * axis;
     const double overlap = rng.uniform(0.0, 0.05) * scale;
-    for (int move = 0; move < 4; ++move) {
-      vb0 = make_polyhedron_view(b, pb, rb, sb);
-      const CommonPlane cp = find_common_plane(va0, vb0, with);
-      pb += (-overlap - cp.gap) * cp.normal;
-    }
-    vb0 = make_polyhedron_view(b, pb, rb, sb);
-    const CommonPlaneWarmStart warm = warm_start(find_common_plane(va0, vb0, with));
+    const CommonPlaneWarmStart warm = press_to_overlap(va0, b, rb, overlap, with, pb, sb);
     rb = Eigen::AngleAxisd(std::pow(10.0, -rng.uniform(4.0, 8.0)), random_unit(rng)).toRotationMatrix() * rb;
     pb += 1e-6 * random_unit(rng);
     const PolyhedronView va = make_polyhedron_view(a, pa, ra, sa);
     const PolyhedronView vb = make_polyhedron_view(b, pb, rb, sb);
     const CommonPlane on = find_common_plane(va, vb, with, &warm);
     const CommonPlane off = find_common_plane(va, vb, without, &warm);
-    EXPECT_TRUE(on.normal == off.normal && on.gap == off.gap && on.point == off.point &&
-                on.vertex_a == off.vertex_a && on.vertex_b == off.vertex_b && on.feature == off.feature &&
-                on.index_a == off.index_a && on.index_b == off.index_b && on.iterations == off.iterations)
+    EXPECT_TRUE(same_plane(on, off, true))
         << "seed " << seed << ", tilt " << tilt << ": gap " << on.gap << " vs " << off.gap;
     if (on.gap < 0.0) ++overlapping;
     if (!on.certified || off.certified) continue;
