@@ -530,14 +530,15 @@ void check_checkpoint_state(const Checkpoint& c, const Scene& scene, const std::
   if (basis.position.size() != n || basis.orientation.size() != n ||
       basis.wall_offset.size() != scene.walls.size())
     bad("the neighbour basis has " + std::to_string(basis.position.size()) + " bodies");
+  // Written so that a NaN fails every test (a NaN basis position passed "farther than reach").
   for (std::size_t i = 0; i < n; ++i) {
     if (!basis.orientation[i].coeffs().allFinite() ||
-        !(std::abs(basis.orientation[i].norm() - 1.0) <= 1e-6) ||
-        (basis.position[i] - w.position[i]).norm() > reach)
+        !(std::abs(basis.orientation[i].norm() - 1.0) <= 1e-6) || !basis.position[i].allFinite() ||
+        !((basis.position[i] - w.position[i]).norm() <= reach))
       bad("the neighbour basis of body " + std::to_string(i));
   }
   for (std::size_t k = 0; k < basis.wall_offset.size(); ++k) {
-    if ((basis.wall_offset[k] - w.wall_offset[k]).norm() > reach)
+    if (!basis.wall_offset[k].allFinite() || !((basis.wall_offset[k] - w.wall_offset[k]).norm() <= reach))
       bad("the neighbour basis of wall " + std::to_string(k));
   }
   const RunBookkeeping& r = c.run;

@@ -6,6 +6,8 @@
 // gets: a clear refusal.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -224,6 +226,16 @@ TEST_F(CheckpointRefusal, EditedContentsWithAValidChecksum) {
     FAIL() << "accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("does not fit the scene: pair"), std::string::npos) << e.what();
+  }
+  // A neighbour basis position that is not a number (the fuzz target's second finding: it passed the
+  // "farther than reach" test and reached the broad phase's cell index).
+  Checkpoint nb = decode_checkpoint(bytes_, "ckpt");
+  nb.basis.position[0].x() = std::numeric_limits<double>::quiet_NaN();
+  try {
+    check_checkpoint(nb, current_origin(scene_, "scene.cfg", {}), scene_, "ckpt");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("the neighbour basis of body 0"), std::string::npos) << e.what();
   }
   // An orientation that is not a rotation (the fuzz target's finding: a scaled quaternion overflowed the
   // posed vertices, and the common plane then indexed vertex -1).
