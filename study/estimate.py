@@ -130,35 +130,39 @@ def run_status(results, run):
     return run_record(results, run)[0]
 
 
-def runs_with_results(results, runs):
-    """The runs among `runs` whose run.json in the results tree says finished and that have a mass.csv
-    (left out of the estimate). An interrupted or failed run still has its work ahead of it."""
-    return [r for r in runs
-            if os.path.exists(os.path.join(results, r, "mass.csv")) and run_status(results, r) == "finished"]
-
-
-def measured_seconds(results, runs):
-    """Processor seconds the finished runs among `runs` took, read from RESULTS/run/run.json (the last
-    row of its frame timeline), and how many runs that is. Runs not finished there are skipped."""
-    total, count = 0.0, 0
+def finished_runs(results, runs):
+    """run -> processor seconds (None when its run.json has no frame timeline) of the runs among `runs`
+    whose run.json in the results tree says finished, in the order of `runs`: one read of each run.json
+    serves the runs with results, the measured total and the per-shape figures below."""
+    finished = {}
     for run in runs:
         status, cpu = run_record(results, run)
-        if status == "finished" and cpu is not None:
-            total += cpu
-            count += 1
-    return total, count
+        if status == "finished":
+            finished[run] = cpu
+    return finished
 
 
-def measured_by_shape(results, runs):
-    """shape -> processor seconds of each finished approach-#2 run of that shape among `runs` (run names
-    dN-SHAPE; the approach-#1 runs dN-SHAPE-cp1 are left out, their contact points cost differently)."""
+def runs_with_results(results, finished):
+    """The finished runs (finished_runs) that also have a mass.csv (left out of the estimate), as a dict
+    of the same kind. An interrupted or failed run still has its work ahead of it."""
+    return {r: cpu for r, cpu in finished.items() if os.path.exists(os.path.join(results, r, "mass.csv"))}
+
+
+def measured_seconds(finished):
+    """Processor seconds the finished runs (finished_runs) took, read from their run.json (the last row
+    of its frame timeline), and how many runs that is; runs without a timeline are skipped."""
+    seconds = [cpu for cpu in finished.values() if cpu is not None]
+    return sum(seconds, 0.0), len(seconds)
+
+
+def measured_by_shape(finished):
+    """shape -> processor seconds of each finished (finished_runs) approach-#2 run of that shape (run
+    names dN-SHAPE; the approach-#1 runs dN-SHAPE-cp1 are left out, their contact points cost
+    differently)."""
     by_shape = {}
-    for run in runs:
+    for run, cpu in finished.items():
         parts = run.split("-")
-        if len(parts) != 2:
-            continue
-        status, cpu = run_record(results, run)
-        if status == "finished" and cpu is not None:
+        if len(parts) == 2 and cpu is not None:
             by_shape.setdefault(parts[1], []).append(cpu)
     return by_shape
 
@@ -188,11 +192,12 @@ def main():
     done = ()
     if args.results:
         runs = [name for name, _, _ in run_matrix(config)]
-        done = runs_with_results(args.results, runs)
-        seconds, count = measured_seconds(args.results, runs)
+        finished = finished_runs(args.results, runs)
+        done = runs_with_results(args.results, finished)
+        seconds, count = measured_seconds(finished)
         print("study: %d finished runs in %s took %s of processor time (their run.json)"
               % (count, args.results, duration(seconds)))
-    measured = measured_by_shape(args.results, runs) if args.results else None
+    measured = measured_by_shape(finished) if args.results else None
     estimate(config, os.path.dirname(here), out=sys.stdout, done=done, measured=measured)
 
 

@@ -46,14 +46,16 @@ with tempfile.TemporaryDirectory() as root:
             json.dump({"status": status, "frame_timeline": {
                 "columns": ["time_s", "wall_s", "cpu_s"], "rows": [[0.0, 0.0, 0.0], [1.0, 99.0, cpu]]}}, f)
     os.makedirs(os.path.join(results, "d4-sphere"))
-    seconds, count = estimate.measured_seconds(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"])
+    seconds, count = estimate.measured_seconds(
+        estimate.finished_runs(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"]))
     if count != 2 or abs(seconds - 42.5) > 1e-12:
         failures.append("measured: %d runs, %.1f s; expected 2 runs, 42.5 s" % (count, seconds))
     # Runs with results (left out of the estimate): a mass.csv and a run.json that says finished; the
     # running one has work ahead of it even with a mass.csv.
     for run in ("d1-sphere", "d2-sphere"):
         open(os.path.join(results, run, "mass.csv"), "w").close()
-    with_results = estimate.runs_with_results(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"])
+    with_results = list(estimate.runs_with_results(
+        results, estimate.finished_runs(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"])))
     if with_results != ["d1-sphere"]:
         failures.append("runs with results: %s; expected d1-sphere only" % with_results)
     if [estimate.run_status(results, r) for r in ("d2-sphere", "d4-sphere")] != ["running", None]:
@@ -65,7 +67,7 @@ with tempfile.TemporaryDirectory() as root:
     with open(os.path.join(results, "d1-ps3-cp1", "run.json"), "w") as f:
         json.dump({"status": "finished", "frame_timeline": {"columns": ["cpu_s"], "rows": [[500.0]]}}, f)
     matrix = ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere", "d1-ps3-cp1"]
-    by_shape = estimate.measured_by_shape(results, matrix)
+    by_shape = estimate.measured_by_shape(estimate.finished_runs(results, matrix))
     if by_shape != {"sphere": [30.5, 12.0]}:
         failures.append("measured by shape: %s; expected sphere [30.5, 12.0] only" % by_shape)
     wall = estimate.estimate(dict(base, only=["d2-sphere", "d4-sphere"]), root, out=io.StringIO(),
