@@ -422,6 +422,9 @@ void check_checkpoint_state(const Checkpoint& c, const Scene& scene, const std::
   auto bad = [&](const std::string& what) {
     throw InputError(label + ": the checkpoint does not fit the scene: " + what);
   };
+  // Poses are rotations: a quaternion far from unit length (an edited file) would scale the bodies and
+  // overflow their vertices.
+  auto rotation = [](const Quat& q) { return std::abs(q.norm() - 1.0) <= 1e-6; };
   World& w = const_cast<World&>(c.world);  // the registry walk has no const form; nothing is changed
   const std::size_t n = w.body_count();
   // Every number finite (a run stops at the first that is not), every body within reach of the walls.
@@ -452,9 +455,7 @@ void check_checkpoint_state(const Checkpoint& c, const Scene& scene, const std::
       bad("body " + std::to_string(i) + " is not made as its template " + shape.name);
     if (i > 0 && w.id[i] <= w.id[i - 1]) bad("body ids out of order");
     if (w.id[i] < 0 || w.id[i] >= w.next_id) bad("body id " + std::to_string(w.id[i]));
-    // Poses are rotations: a quaternion far from unit length (an edited file) would scale the bodies
-    // and overflow their vertices.
-    if (!(std::abs(w.orientation[i].norm() - 1.0) <= 1e-6))
+    if (!rotation(w.orientation[i]))
       bad("body " + std::to_string(i) + " has an orientation that is not a unit quaternion");
     if ((w.position[i].array() < lo.array() - reach).any() ||
         (w.position[i].array() > hi.array() + reach).any())
@@ -532,9 +533,8 @@ void check_checkpoint_state(const Checkpoint& c, const Scene& scene, const std::
     bad("the neighbour basis has " + std::to_string(basis.position.size()) + " bodies");
   // Written so that a NaN fails every test (a NaN basis position passed "farther than reach").
   for (std::size_t i = 0; i < n; ++i) {
-    if (!basis.orientation[i].coeffs().allFinite() ||
-        !(std::abs(basis.orientation[i].norm() - 1.0) <= 1e-6) || !basis.position[i].allFinite() ||
-        !((basis.position[i] - w.position[i]).norm() <= reach))
+    if (!basis.orientation[i].coeffs().allFinite() || !rotation(basis.orientation[i]) ||
+        !basis.position[i].allFinite() || !((basis.position[i] - w.position[i]).norm() <= reach))
       bad("the neighbour basis of body " + std::to_string(i));
   }
   for (std::size_t k = 0; k < basis.wall_offset.size(); ++k) {

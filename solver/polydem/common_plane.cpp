@@ -403,11 +403,13 @@ bool parallelepiped_certified(const PolyhedronView& a, const PolyhedronView& b, 
   constexpr double eps = 0.5 * std::numeric_limits<double>::epsilon();
   const double ra = a.shape->bounding_radius(), rb = b.shape->bounding_radius();
   std::array<Vec3, 3> ea, eb;
+  std::array<double, 3> la, lb;  // their lengths
   double edges = 0.0;
   for (int k = 0; k < 3; ++k) {
     ea[k] = a.rotation * pa->half_edges[k];
     eb[k] = b.rotation * pb->half_edges[k];
-    edges += ea[k].norm() + eb[k].norm();
+    la[k] = ea[k].norm(), lb[k] = eb[k].norm();
+    edges += la[k] + lb[k];
   }
   const Vec3 centres = (b.position + b.rotation * pb->centre) - (a.position + a.rotation * pa->centre);
   // g_K(m) = m . centres - sum_k |m . ea_k| - sum_k |m . eb_k| (closed-form supports), Lipschitz in m
@@ -448,7 +450,7 @@ bool parallelepiped_certified(const PolyhedronView& a, const PolyhedronView& b, 
     for (int j = 0; j < 3; ++j) {
       const Vec3 c = ea[i].cross(eb[j]);
       const double len = c.norm();
-      const double sine = len / (ea[i].norm() * eb[j].norm());
+      const double sine = len / (la[i] * lb[j]);
       // Nearly parallel edges: the axis's direction is too uncertain to bound (see the rationale).
       if (!(sine > 1e-6)) return false;
       if (may_beat(c / len, 16.0 * eps / sine)) return false;

@@ -443,16 +443,15 @@ void PolyhedronShape::find_parallelepiped() {
   }
   if (!(p.deviation <= 1e-9 * bounding_radius_)) return;
   p.inner_radius = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 3; ++k) {
-    const Vec3 n = p.half_edges[(k + 1) % 3].cross(p.half_edges[(k + 2) % 3]).normalized();
-    p.face_normals[k] = n;
-    p.inner_radius = std::min(p.inner_radius, std::abs(n.dot(p.half_edges[k])));
-  }
   p.min_sine = 1.0;
   for (int k = 0; k < 3; ++k) {
     const Vec3& u = p.half_edges[(k + 1) % 3];
     const Vec3& w = p.half_edges[(k + 2) % 3];
-    p.min_sine = std::min(p.min_sine, u.cross(w).norm() / (u.norm() * w.norm()));
+    const Vec3 c = u.cross(w);
+    const Vec3 n = c.normalized();
+    p.face_normals[k] = n;
+    p.inner_radius = std::min(p.inner_radius, std::abs(n.dot(p.half_edges[k])));
+    p.min_sine = std::min(p.min_sine, c.norm() / (u.norm() * w.norm()));
   }
   parallelepiped_ = p;
   is_parallelepiped_ = true;
