@@ -137,10 +137,17 @@ class CheckpointRefusal : public ::testing::Test {
     run.step_to(500);
     bytes_ = run.checkpoint();
   }
+  // Why the checkpoint (its bytes, or decoded and edited) is refused; empty when it is accepted.
   std::string refusal(const std::string& bytes) const {
     try {
-      check_checkpoint(decode_checkpoint(bytes, "ckpt"), current_origin(scene_, "scene.cfg", {}), scene_,
-                       "ckpt");
+      return refusal(decode_checkpoint(bytes, "ckpt"));
+    } catch (const InputError& e) {
+      return e.what();
+    }
+  }
+  std::string refusal(const Checkpoint& c) const {
+    try {
+      check_checkpoint(c, current_origin(scene_, "scene.cfg", {}), scene_, "ckpt");
     } catch (const InputError& e) {
       return e.what();
     }
@@ -221,35 +228,19 @@ TEST_F(CheckpointRefusal, EditedContentsWithAValidChecksum) {
   Checkpoint c = decode_checkpoint(bytes_, "ckpt");
   ASSERT_GT(c.world.contacts.sphere_sphere.size(), 0u);
   c.world.contacts.sphere_sphere.b[0] = 100000;
-  try {
-    check_checkpoint(c, current_origin(scene_, "scene.cfg", {}), scene_, "ckpt");
-    FAIL() << "accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("does not fit the scene: pair"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(refusal(c).find("does not fit the scene: pair"), std::string::npos) << refusal(c);
   // A neighbour basis position that is not a number (the fuzz target's second finding: it passed the
   // "farther than reach" test and reached the broad phase's cell index).
   Checkpoint nb = decode_checkpoint(bytes_, "ckpt");
   nb.basis.position[0].x() = std::numeric_limits<double>::quiet_NaN();
-  try {
-    check_checkpoint(nb, current_origin(scene_, "scene.cfg", {}), scene_, "ckpt");
-    FAIL() << "accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("the neighbour basis of body 0"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(refusal(nb).find("the neighbour basis of body 0"), std::string::npos) << refusal(nb);
   // An orientation that is not a rotation (the fuzz target's finding: a scaled quaternion overflowed the
   // posed vertices, and the common plane then indexed vertex -1).
   Checkpoint q = decode_checkpoint(bytes_, "ckpt");
   ASSERT_GT(q.world.body_count(), 1u);
   q.world.orientation[1].coeffs() *= 1.001;
-  try {
-    check_checkpoint(q, current_origin(scene_, "scene.cfg", {}), scene_, "ckpt");
-    FAIL() << "accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("body 1 has an orientation that is not a unit quaternion"),
-              std::string::npos)
-        << e.what();
-  }
+  EXPECT_NE(refusal(q).find("body 1 has an orientation that is not a unit quaternion"), std::string::npos)
+      << refusal(q);
 }
 
 // A rotating body whose angular momentum would overflow the next free rotation (the checkpoint fuzz

@@ -324,6 +324,31 @@ CommonPlaneWarmStart press_to_overlap(const PolyhedronView& va0, const Polyhedro
   return warm_start(find_common_plane(va0, make_polyhedron_view(b, pb, rb, sb), settings));
 }
 
+// A warm pair one small step after its previous plane: A and B turned at random, B touching A along a
+// random direction from `origin`, pressed to an overlap of up to 1 % of r_A + r_B, its plane kept as the
+// warm start, then one step at 1 m/s and 10 rad/s with dt = 1e-5 s. The views read sa, sb.
+struct WarmPair {
+  std::vector<Vec3> sa, sb;
+  PolyhedronView va, vb;
+  CommonPlaneWarmStart warm;
+};
+void make_warm_pair(SplitMix64& rng, const PolyhedronShape& a, const PolyhedronShape& b, const Vec3& origin,
+                    const CommonPlaneSettings& settings, WarmPair& w) {
+  const double scale = a.bounding_radius() + b.bounding_radius();
+  Mat3 ra = random_rotation(rng), rb = random_rotation(rng);
+  const Vec3 pa = origin + 0.01 * gaussian3(rng);
+  const PolyhedronView va0 = make_polyhedron_view(a, pa, ra, w.sa);
+  const PolyhedronView vb0 = make_polyhedron_view(b, pa, rb, w.sb);
+  const Vec3 u = random_unit(rng);
+  Vec3 pb = pa + (-common_plane_gap(va0, vb0, u)) * u;  // touching along u, apart along the CP
+  const double overlap = rng.uniform(0.0, 0.01) * scale;
+  w.warm = press_to_overlap(va0, b, rb, overlap, settings, pb, w.sb);
+  ra = Eigen::AngleAxisd(1e-4, random_unit(rng)).toRotationMatrix() * ra;
+  pb += 1e-5 * random_unit(rng);
+  w.va = make_polyhedron_view(a, pa, ra, w.sa);
+  w.vb = make_polyhedron_view(b, pb, rb, w.sb);
+}
+
 // Every field of two planes bit for bit (and the rounds taken, with `iterations`).
 bool same_plane(const CommonPlane& on, const CommonPlane& off, bool iterations = false) {
   return on.normal == off.normal && on.gap == off.gap && on.point == off.point &&
@@ -350,23 +375,12 @@ TEST_F(CommonPlaneRandom, BallCertificateGivesTheRoundsAnswer) {
     SplitMix64 rng(seed);
     const PolyhedronShape a = random_shape(rng, *paper_), b = random_shape(rng, *paper_);
     const double scale = a.bounding_radius() + b.bounding_radius();
-    Mat3 ra = random_rotation(rng), rb = random_rotation(rng);
-    const Vec3 pa = 0.01 * gaussian3(rng);
-    std::vector<Vec3> sa, sb;
-    const PolyhedronView va0 = make_polyhedron_view(a, pa, ra, sa);
-    PolyhedronView vb0 = make_polyhedron_view(b, pa, rb, sb);
-    const Vec3 u = random_unit(rng);
-    Vec3 pb = pa + (-common_plane_gap(va0, vb0, u)) * u;  // touching along u, apart along the CP
-    // Then along the plane's normal until the CP overlap is the target (a few moves: the normal turns).
-    const double overlap = rng.uniform(0.0, 0.01) * scale;
-    const CommonPlaneWarmStart warm = press_to_overlap(va0, b, rb, overlap, with, pb, sb);
-    // One step at 1 m/s and 10 rad/s with dt = 1e-5 s.
-    ra = Eigen::AngleAxisd(1e-4, random_unit(rng)).toRotationMatrix() * ra;
-    pb += 1e-5 * random_unit(rng);
-    const PolyhedronView va = make_polyhedron_view(a, pa, ra, sa);
-    const PolyhedronView vb = make_polyhedron_view(b, pb, rb, sb);
-    const CommonPlane on = find_common_plane(va, vb, with, &warm);
-    const CommonPlane off = find_common_plane(va, vb, without, &warm);
+    WarmPair pair;
+    make_warm_pair(rng, a, b, Vec3::Zero(), with, pair);
+    const PolyhedronView& va = pair.va;
+    const PolyhedronView& vb = pair.vb;
+    const CommonPlane on = find_common_plane(va, vb, with, &pair.warm);
+    const CommonPlane off = find_common_plane(va, vb, without, &pair.warm);
     EXPECT_FALSE(off.certified);
     EXPECT_TRUE(same_plane(on, off)) << "seed " << seed << ": gap " << on.gap << " vs " << off.gap;
     if (on.gap < 0.0) ++overlapping;
@@ -406,21 +420,12 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateGivesTheRoundsAnswer) {
       const PolyhedronShape a = pick(), b = pick();
       const bool boxes = a.parallelepiped() && b.parallelepiped();
       const double scale = a.bounding_radius() + b.bounding_radius();
-      Mat3 ra = random_rotation(rng), rb = random_rotation(rng);
-      const Vec3 pa = Vec3::Constant(origin) + 0.01 * gaussian3(rng);
-      std::vector<Vec3> sa, sb;
-      const PolyhedronView va0 = make_polyhedron_view(a, pa, ra, sa);
-      PolyhedronView vb0 = make_polyhedron_view(b, pa, rb, sb);
-      const Vec3 u = random_unit(rng);
-      Vec3 pb = pa + (-common_plane_gap(va0, vb0, u)) * u;
-      const double overlap = rng.uniform(0.0, 0.01) * scale;
-      const CommonPlaneWarmStart warm = press_to_overlap(va0, b, rb, overlap, with, pb, sb);
-      ra = Eigen::AngleAxisd(1e-4, random_unit(rng)).toRotationMatrix() * ra;
-      pb += 1e-5 * random_unit(rng);
-      const PolyhedronView va = make_polyhedron_view(a, pa, ra, sa);
-      const PolyhedronView vb = make_polyhedron_view(b, pb, rb, sb);
-      const CommonPlane on = find_common_plane(va, vb, with, &warm);
-      const CommonPlane off = find_common_plane(va, vb, without, &warm);
+      WarmPair pair;
+      make_warm_pair(rng, a, b, Vec3::Constant(origin), with, pair);
+      const PolyhedronView& va = pair.va;
+      const PolyhedronView& vb = pair.vb;
+      const CommonPlane on = find_common_plane(va, vb, with, &pair.warm);
+      const CommonPlane off = find_common_plane(va, vb, without, &pair.warm);
       EXPECT_TRUE(same_plane(on, off, true))
           << "seed " << seed << " at " << origin << " m: gap " << on.gap << " vs " << off.gap;
       if (boxes && on.gap < 0.0) ++boxes_overlapping;
