@@ -1,5 +1,6 @@
 #include "polydem/checkpoint.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -196,6 +197,11 @@ struct Layout {
   }
 
   template <class Ar>
+  static void io(Ar& ar, PositionSnapshot& s) {
+    io(ar, s.time), io(ar, s.ids), io(ar, s.positions);
+  }
+
+  template <class Ar>
   static void io(Ar& ar, FrameTiming& f) {
     io(ar, f.time), io(ar, f.wall_seconds), io(ar, f.cpu_seconds), io(ar, f.steps), io(ar, f.body_steps);
     io(ar, f.bodies);
@@ -254,6 +260,7 @@ struct Layout {
     io(ar, r.steps), io(ar, r.body_steps), io(ar, r.wall_seconds), io(ar, r.cpu_seconds);
     io(ar, r.last_discharge_time), io(ar, r.discharged_so_far), io(ar, r.idle_energy), io(ar, r.bed);
     io(ar, r.timeline), io(ar, r.started_at_utc), io(ar, r.resumes);
+    io(ar, r.position_snapshots), io(ar, r.next_snapshot_time);
   }
 
   template <class Ar>
@@ -544,6 +551,14 @@ void check_checkpoint_state(const Checkpoint& c, const Scene& scene, const std::
   const RunBookkeeping& r = c.run;
   if (r.last_frame_step > w.step || r.mass_last_step > w.step || r.steps > w.step)
     bad("bookkeeping past the step of the state");
+  for (std::size_t k = 0; k < r.position_snapshots.size(); ++k) {
+    const PositionSnapshot& snap = r.position_snapshots[k];
+    const bool ascending = std::adjacent_find(snap.ids.begin(), snap.ids.end(),
+                                              [](BodyId x, BodyId y) { return !(x < y); }) == snap.ids.end();
+    if (snap.ids.size() != snap.positions.size() || !ascending || !(snap.time <= w.time) ||
+        (k > 0 && !(r.position_snapshots[k - 1].time < snap.time)))
+      bad("the flow stop's position snapshot " + std::to_string(k));
+  }
 }
 
 void restore_checkpoint(Solver& solver, Checkpoint& c, NeighbourTracker& tracker) {

@@ -7,8 +7,8 @@
 // springs and prism planes), where the neighbour lists were last built (Solver::NeighbourBasis: a resume
 // rebuilds them there, which gives back the same lists and keeps every pair's history), the work counters
 // and the stage profile, and the run driver's bookkeeping (frames listed, mass.csv rows, the flow-stop
-// clock, the bed record, the frame timeline). The body poses are recomputed. There is no random state to
-// carry: the seed is used once, by the fill, when the scene loads.
+// clock and position snapshots, the bed record, the frame timeline). The body poses are recomputed.
+// There is no random state to carry: the seed is used once, by the fill, when the scene loads.
 //
 // The layout (solver/DESIGN.md, "Run lifecycle"): a 32-byte header — magic "PDEMCKPT", format version
 // (u32), byte-order mark 0x01020304 (u32), payload length (u64), FNV-1a 64 of the payload (u64) — then the
@@ -36,8 +36,9 @@
 namespace polydem {
 
 // Bump it with any change to what an io() function writes: a reader of another layout would otherwise
-// call the file malformed, or misread it. 2: the stage profile's posed_polyhedron_steps (2657640).
-inline constexpr std::uint32_t kCheckpointFormatVersion = 2;
+// call the file malformed, or misread it. 2: the stage profile's posed_polyhedron_steps (2657640). 3: the
+// flow stop's position snapshots.
+inline constexpr std::uint32_t kCheckpointFormatVersion = 3;
 
 // Who wrote a checkpoint, and from what input: compared on resume, and how the CLI reloads the scene.
 struct CheckpointOrigin {
@@ -62,6 +63,8 @@ struct RunBookkeeping {
   double last_discharge_time = 0.0;
   std::int64_t discharged_so_far = 0;
   std::vector<std::pair<double, double>> idle_energy;  // (time, J/kg) of the flow-stop window
+  std::vector<PositionSnapshot> position_snapshots;    // the flow stop's, oldest first
+  double next_snapshot_time = 0.0;                     // s
   BedRecord bed;
   std::vector<FrameTiming> timeline;
   std::string started_at_utc;

@@ -7,6 +7,7 @@
 #include <ctime>
 #include <deque>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -189,6 +190,8 @@ struct StopState {
   double kinetic_energy = 0.0;      // J/kg at the stop
   double kinetic_energy_max = 0.0;  // J/kg, largest over the idle window before the stop
   double max_speed = 0.0;           // m/s, fastest body in the hopper at the stop
+  double mean_speed = 0.0;          // m/s, the fastest mean speed over the window (fastest_mean_speed)
+  double window = 0.0;              // s, the time since the snapshot it was measured from
 };
 
 void write_run_json(const fs::path& dir, const Solver& solver, const RunOptions& options, const RunSummary& s,
@@ -267,6 +270,8 @@ void write_run_json(const fs::path& dir, const Solver& solver, const RunOptions&
       stop_json["evidence"] = Json{{"kinetic_energy_j_per_kg", stop.kinetic_energy},
                                    {"kinetic_energy_max_over_idle_j_per_kg", stop.kinetic_energy_max},
                                    {"fastest_body_m_per_s", stop.max_speed},
+                                   {"fastest_mean_speed_m_per_s", stop.mean_speed},
+                                   {"mean_speed_window_s", stop.window},
                                    {"bodies_in_hopper", s.final_mass.bodies_in_hopper},
                                    {"mass_in_hopper_kg", ng_to_kg(s.final_mass.in_hopper_ng)}};
     }
@@ -286,6 +291,42 @@ struct Motion {
   double kinetic_energy = 0.0;  // J/kg
   double max_speed = 0.0;       // m/s
 };
+
+}  // namespace
+
+PositionSnapshot position_snapshot(const World& world) {
+  // By id: bodies are compacted and poured, so their order is not the ids'.
+  std::vector<std::pair<BodyId, Vec3>> in_hopper;
+  for (std::size_t i = 0; i < world.body_count(); ++i)
+    if (!world.discharged[i]) in_hopper.emplace_back(world.id[i], world.position[i]);
+  std::sort(in_hopper.begin(), in_hopper.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first; });
+  PositionSnapshot snap;
+  snap.time = world.time;
+  for (const auto& [id, x] : in_hopper) {
+    snap.ids.push_back(id);
+    snap.positions.push_back(x);
+  }
+  return snap;
+}
+
+double fastest_mean_speed(const World& world, const PositionSnapshot& since) {
+  const double elapsed = world.time - since.time;
+  double farthest = 0.0;
+  bool any = false;
+  for (std::size_t i = 0; i < world.body_count(); ++i) {
+    if (world.discharged[i]) continue;
+    any = true;
+    const auto at = std::lower_bound(since.ids.begin(), since.ids.end(), world.id[i]);
+    if (at == since.ids.end() || *at != world.id[i]) return std::numeric_limits<double>::infinity();
+    const Vec3& then = since.positions[static_cast<std::size_t>(at - since.ids.begin())];
+    farthest = std::max(farthest, (world.position[i] - then).norm());
+  }
+  if (!any) return 0.0;
+  return elapsed > 0.0 ? farthest / elapsed : std::numeric_limits<double>::infinity();
+}
+
+namespace {
 
 Motion bed_motion(const Solver& solver) {
   const HopperMass m = solver.hopper_mass();
@@ -445,6 +486,11 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
   auto last_progress = start;
   std::int64_t discharged_so_far = 0;
   std::deque<std::pair<double, double>> idle_energy;  // (time, J/kg) over the last idle_time
+  // The mean speeds' references: from the earliest stop minus the idle time, every idle time / 4; the
+  // oldest kept is the newest that is at least the idle time old.
+  std::deque<PositionSnapshot> snapshots;
+  const double snapshot_every = criterion.idle_time / kSnapshotsPerIdle;
+  double next_snapshot = earliest_stop - criterion.idle_time;
   std::int64_t last_frame_step = -1;
   // Where the neighbour lists were last built, which a checkpoint must hold (checkpoint.hpp).
   NeighbourTracker neighbours;
@@ -466,6 +512,9 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
     summary.timeline = std::move(r.timeline);
     discharged_so_far = r.discharged_so_far;
     idle_energy.assign(r.idle_energy.begin(), r.idle_energy.end());
+    snapshots.assign(std::make_move_iterator(r.position_snapshots.begin()),
+                     std::make_move_iterator(r.position_snapshots.end()));
+    next_snapshot = r.next_snapshot_time;
     prior_wall = r.wall_seconds;
     prior_cpu = r.cpu_seconds;
     provenance.started_at = r.started_at_utc;
@@ -502,6 +551,8 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
     r.last_discharge_time = summary.last_discharge_time;
     r.discharged_so_far = discharged_so_far;
     r.idle_energy.assign(idle_energy.begin(), idle_energy.end());
+    r.position_snapshots.assign(snapshots.begin(), snapshots.end());
+    r.next_snapshot_time = next_snapshot;
     r.bed = summary.bed;
     r.timeline = summary.timeline;
     r.started_at_utc = provenance.started_at;
@@ -580,16 +631,31 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
     const Motion motion = bed_motion(solver);
     idle_energy.emplace_back(t, motion.kinetic_energy);
     while (idle_energy.front().first < t - criterion.idle_time - slack) idle_energy.pop_front();
+    if (t >= next_snapshot - slack) {
+      snapshots.push_back(position_snapshot(solver.world()));
+      while (next_snapshot <= t + slack) next_snapshot += snapshot_every;
+    }
+    while (snapshots.size() >= 2 && snapshots[1].time <= t - criterion.idle_time + slack)
+      snapshots.pop_front();
     if (t < earliest_stop - slack) return false;
     const bool empty = m.bodies_in_hopper == 0;
-    const bool still = t - summary.last_discharge_time >= criterion.idle_time - slack &&
-                       motion.kinetic_energy <= criterion.kinetic_energy &&
-                       motion.max_speed <= criterion.max_speed;
+    // The snapshot at least the idle time old, if there is one yet; measured only when the rest holds.
+    const bool aged = !snapshots.empty() && snapshots.front().time <= t - criterion.idle_time + slack;
+    double mean_speed = std::numeric_limits<double>::infinity();
+    const bool quiet = t - summary.last_discharge_time >= criterion.idle_time - slack &&
+                       motion.kinetic_energy <= criterion.kinetic_energy;
+    if (empty)
+      mean_speed = 0.0;
+    else if (quiet && aged)
+      mean_speed = fastest_mean_speed(solver.world(), snapshots.front());
+    const bool still = quiet && mean_speed <= criterion.max_speed;
     if (!empty && !still) return false;
     summary.stop_reason = empty ? StopReason::kHopperEmpty : StopReason::kFlowStopped;
     stop.stopped = true;
     stop.kinetic_energy = motion.kinetic_energy;
     stop.max_speed = motion.max_speed;
+    stop.mean_speed = mean_speed;
+    stop.window = aged ? t - snapshots.front().time : 0.0;
     for (const auto& [time, energy] : idle_energy)
       stop.kinetic_energy_max = std::max(stop.kinetic_energy_max, energy);
     return true;

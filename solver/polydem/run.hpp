@@ -5,12 +5,17 @@
 // Why a flow stop: Table 4 of Hoehner et al. (2012) is the residual mass at t = 20 s, yet a flat-bottom
 // hopper stops discharging seconds earlier and the rest of the 20 s is a still bed, costly for clusters
 // and polyhedra. A run with stop.enabled ends once no body has been discharged for stop.idle_time, the
-// kinetic energy per kilogram in the hopper is at most stop.kinetic_energy and no body in the hopper is
-// faster than stop.max_speed (or the hopper is empty), never before the orifice is fully open plus
-// stop.margin. The speed bound matters: without rolling resistance a single sphere rolls across a flat
-// floor at a constant speed, a motion the bulk energy of a large bed hides. run.json records why and when it
-// stopped and the evidence (last discharge, the energy at the stop and its largest value over the idle
-// window, the fastest body), so a reader can judge that nothing would have left by the end time.
+// kinetic energy per kilogram in the hopper is at most stop.kinetic_energy and no body in the hopper has
+// moved faster than stop.max_speed on average over the last idle time (or the hopper is empty), never
+// before the orifice is fully open plus stop.margin. The speed bound matters: without rolling resistance a
+// single sphere rolls across a flat floor at a constant speed, a motion the bulk energy of a large bed
+// hides. It is a mean over the idle time (distance moved, from a position snapshot, over the time since),
+// not the speed at the record, because the paper's law has no tangential dashpot: a resting bed of cubes
+// keeps bodies rocking in place at 5-10 mm/s with amplitudes of a tenth of a millimetre (the 15 kg cube
+// bed of design 1, 0.4 s after its last discharge), which an instantaneous bound never lets through while
+// they go nowhere. run.json records why and when it stopped and the evidence (last discharge, the energy
+// at the stop and its largest value over the idle window, the fastest mean speed and the fastest body at
+// the stop), so a reader can judge that nothing would have left by the end time.
 //
 // run.json (written with nlohmann::json, so doubles round-trip and NaN becomes null) also records the
 // provenance: scene file and the files it includes, a hash of the resolved scene and of the shape and
@@ -80,6 +85,21 @@ struct BedRecord {
   double max_speed = 0.0;       // m/s, the fastest body in the hopper
   bool settled = false;         // kinetic_energy <= stop.kinetic_energy (a bulk measure: one body may rattle)
 };
+
+// Where the bodies in the hopper were at one time: the flow stop's reference for how far each has moved
+// (taken every stop.idle_time / kSnapshotsPerIdle from the earliest stop minus the idle time; the one
+// compared is the newest at least the idle time old). Ids ascending, one centre per id.
+struct PositionSnapshot {
+  double time = 0.0;  // s
+  std::vector<BodyId> ids;
+  std::vector<Vec3> positions;  // m
+};
+inline constexpr int kSnapshotsPerIdle = 4;
+
+PositionSnapshot position_snapshot(const World& world);
+// The largest distance a body in the hopper has moved since `since`, over the time since: +inf when one
+// is not in it (or no time has passed), 0 when the hopper holds no body.
+double fastest_mean_speed(const World& world, const PositionSnapshot& since);
 
 // One row per frame: how fast the run went where, for speed estimates over a window of the run.
 struct FrameTiming {

@@ -109,8 +109,8 @@ struct HopperProbe {
 
 // When the run driver may end a run before the end time (run.hpp): the hopper is empty, or the flow has
 // stopped, meaning no body has been discharged for `idle_time`, the kinetic energy of the bodies per
-// kilogram in the hopper is at most `kinetic_energy` and no body in the hopper is faster than
-// `max_speed`. Never before the orifice is fully open plus `margin`, so the start of the discharge is
+// kilogram in the hopper is at most `kinetic_energy` and no body in the hopper has moved faster than
+// `max_speed` on average over the last `idle_time` (run.hpp says why a mean). Never before the orifice is fully open plus `margin`, so the start of the discharge is
 // always seen.
 struct StopCriterion {
   bool enabled = false;

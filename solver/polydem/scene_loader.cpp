@@ -310,7 +310,9 @@ const std::vector<KeySpec>& key_specs() {
        KeyType::kReal,
        0,
        kInf},
-      {{"stop.max_speed", "1e-3", "m/s", "... and no body in the hopper is faster than this, >= 0"},
+      {{"stop.max_speed", "1e-3", "m/s",
+        "... and no body in the hopper has moved faster than this on average over the last stop.idle_time "
+        "(distance from a snapshot over the time since), >= 0"},
        KeyType::kReal,
        0,
        kInf},

@@ -266,5 +266,63 @@ TEST_F(CheckpointCliRefusal, ARunStillRunning) {
   live.stop(SIGKILL);
 }
 
+// A run stopped by SIGTERM while the flow stop measures its window (position snapshots, the idle clock
+// and the energies are in the checkpoint) stops, once resumed, at the record the uninterrupted run stopped
+// at, with the same evidence. 1.5 kg of spheres behind an orifice narrower than a sphere: the flow
+// "stops" 0.2 s after the margin once the bed is still.
+TEST(CheckpointCliFlowStop, AResumeInsideTheWindowStopsWhereTheUninterruptedRunStops) {
+  const fs::path root =
+      fs::temp_directory_path() / ("polydem_checkpoint_flow_stop_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root);
+  auto arguments = [&](const fs::path& out) {
+    std::vector<std::string> a = {POLYDEM_SOLVE_BIN,
+                                  std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design1.cfg"};
+    for (const char* o : {"fill.mass=1.5", "hopper.orifice_side=0.02", "hopper.gate_open_start=0.35",
+                          "hopper.gate_open_end=0.4", "stop.margin=0.3", "stop.idle_time=0.2",
+                          "output.checkpoint_interval=1e-6", "output.frame_interval=0.01"})
+      a.insert(a.end(), {"--set", o});
+    a.insert(a.end(), {"--end-time", "2", "--threads", "1", "--out", out.string()});
+    return a;
+  };
+  ASSERT_EQ(run_solve(arguments(root / "reference"), root / "reference.err"), 0)
+      << read_text(root / "reference.err");
+  const Json reference = Json::parse(read_text(root / "reference" / "run.json"));
+  ASSERT_EQ(reference.at("stop").at("reason"), "flow_stopped");
+  const double stop_time = reference.at("stop").at("time_s").get<double>();
+  // Inside the window: past the first snapshot (at the earliest stop, 0.7 s, minus the idle time) and
+  // before the stop.
+  const double interrupt_at = stop_time - 0.1;
+  ASSERT_GT(interrupt_at, 0.5 + 0.05);
+
+  const fs::path dir = root / "run";
+  SolveProcess p;
+  p.start(arguments(dir), "/dev/null", root / "run.err");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(300);
+  while (std::chrono::steady_clock::now() < deadline && p.running()) {
+    const std::string text = read_text(dir / "run.json");
+    if (!text.empty() && Json::parse(text).at("simulated_time_s").get<double>() >= interrupt_at) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(p.running()) << "the run ended before it could be interrupted: " << p.errors();
+  const int status = p.stop(SIGTERM);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 143) << p.errors();
+  const Json stopped = Json::parse(read_text(dir / "run.json"));
+  ASSERT_EQ(stopped.at("status"), "interrupted");
+  const double at = stopped.at("simulated_time_s").get<double>();
+  std::cout << "interrupted at t = " << at << " s, the uninterrupted run stopped at " << stop_time << " s\n";
+  ASSERT_LT(at, stop_time) << "interrupted after the stop";
+
+  ASSERT_EQ(run_solve({POLYDEM_SOLVE_BIN, "--resume", dir.string(), "--threads", "2"}, root / "resume.err"),
+            0)
+      << read_text(root / "resume.err");
+  const Json resumed = Json::parse(read_text(dir / "run.json"));
+  EXPECT_EQ(resumed.at("state_hash"), reference.at("state_hash"));
+  EXPECT_EQ(resumed.at("stop").at("time_s"), reference.at("stop").at("time_s"));
+  EXPECT_EQ(resumed.at("stop").at("evidence"), reference.at("stop").at("evidence"));
+  EXPECT_TRUE(read_text(dir / "mass.csv") == read_text(root / "reference" / "mass.csv"));
+  fs::remove_all(root);
+}
+
 }  // namespace
 }  // namespace polydem::test

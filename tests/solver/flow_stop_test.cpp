@@ -1,12 +1,14 @@
 // The run driver's flow stop (Scene::stop, run.hpp): a run ends when the hopper is empty or when no body
-// has been discharged for stop.idle_time while the bed's kinetic energy per kg and its fastest body are
-// below their levels, never before the orifice is fully open plus stop.margin. Checked against an
-// independent replay of the same scene step by step, which evaluates the criterion itself at every mass
-// record, so the stop time is exact; and the run.json evidence is checked against that replay.
+// has been discharged for stop.idle_time while the bed's kinetic energy per kg and its fastest mean speed
+// over the idle time are below their levels, never before the orifice is fully open plus stop.margin. Checked
+// against an independent replay of the same scene step by step, which evaluates the criterion itself at every
+// mass record, so the stop time is exact; and the run.json evidence is checked against that replay.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "polydem/output_contract.hpp"
@@ -47,6 +49,7 @@ struct Replay {
   double kinetic_energy = 0.0;
   double kinetic_energy_max = 0.0;  // over [stop_time - idle_time, stop_time]
   double max_speed = 0.0;
+  double mean_speed = 0.0;
 };
 
 Replay replay(const Scene& scene) {
@@ -57,6 +60,11 @@ Replay replay(const Scene& scene) {
   Replay r;
   std::int64_t discharged = 0;
   std::vector<std::pair<double, double>> energies;  // (time, J/kg) at the records
+  // Where each body in the hopper was at each snapshot (run.hpp: every idle time / 4 from the earliest
+  // stop minus the idle time), by id.
+  std::vector<std::pair<double, std::map<BodyId, Vec3>>> snapshots;
+  const double every = scene.stop.idle_time / kSnapshotsPerIdle;
+  int next = 0;
   while (w.time < scene.end_time - 0.5 * scene.time_step) {
     solver.step();
     if (w.step % mass_every != 0) continue;
@@ -73,15 +81,38 @@ Replay replay(const Scene& scene) {
     }
     const double per_kg = m.in_hopper_ng > 0 ? energy / ng_to_kg(m.in_hopper_ng) : 0.0;
     energies.emplace_back(w.time, per_kg);
+    const double first = earliest - scene.stop.idle_time;
+    if (w.time >= first + next * every - 0.5 * scene.time_step) {
+      std::map<BodyId, Vec3> at;
+      for (std::size_t i = 0; i < w.body_count(); ++i)
+        if (!w.discharged[i]) at[w.id[i]] = w.position[i];
+      snapshots.emplace_back(w.time, std::move(at));
+      while (first + next * every <= w.time + 0.5 * scene.time_step) ++next;
+    }
     if (w.time < earliest - 0.5 * scene.time_step) continue;
+    // The newest snapshot at least the idle time old, and how far each body has gone since.
+    double mean = std::numeric_limits<double>::infinity();
+    for (auto s = snapshots.rbegin(); s != snapshots.rend(); ++s) {
+      if (s->first > w.time - scene.stop.idle_time + 0.5 * scene.time_step) continue;
+      double far = 0.0;
+      for (std::size_t i = 0; i < w.body_count() && far < std::numeric_limits<double>::infinity(); ++i) {
+        if (w.discharged[i]) continue;
+        const auto then = s->second.find(w.id[i]);
+        far = then == s->second.end() ? std::numeric_limits<double>::infinity()
+                                      : std::max(far, (w.position[i] - then->second).norm());
+      }
+      mean = far / (w.time - s->first);
+      break;
+    }
     const bool empty = m.bodies_in_hopper == 0;
     const bool still = w.time - r.last_discharge >= scene.stop.idle_time - 0.5 * scene.time_step &&
-                       per_kg <= scene.stop.kinetic_energy && speed <= scene.stop.max_speed;
+                       per_kg <= scene.stop.kinetic_energy && mean <= scene.stop.max_speed;
     if (empty || still) {
       r.stop_time = w.time;
       r.reason = empty ? StopReason::kHopperEmpty : StopReason::kFlowStopped;
       r.kinetic_energy = per_kg;
       r.max_speed = speed;
+      r.mean_speed = empty ? 0.0 : mean;
       for (const auto& [t, e] : energies) {
         if (t >= w.time - scene.stop.idle_time - 0.5 * scene.time_step)
           r.kinetic_energy_max = std::max(r.kinetic_energy_max, e);
@@ -124,6 +155,9 @@ TEST(FlowStop, AClosedOrificeStopsOnceTheBedIsStillAndNotBeforeTheMargin) {
   EXPECT_EQ(j["simulated_time_s"].get<double>(), expected.stop_time);
   EXPECT_EQ(j["stop"]["evidence"]["kinetic_energy_j_per_kg"].get<double>(), expected.kinetic_energy);
   EXPECT_EQ(j["stop"]["evidence"]["fastest_body_m_per_s"].get<double>(), expected.max_speed);
+  EXPECT_EQ(j["stop"]["evidence"]["fastest_mean_speed_m_per_s"].get<double>(), expected.mean_speed);
+  EXPECT_LE(expected.mean_speed, scene.stop.max_speed);
+  EXPECT_GE(j["stop"]["evidence"]["mean_speed_window_s"].get<double>(), scene.stop.idle_time - 1e-9);
   EXPECT_EQ(j["stop"]["evidence"]["kinetic_energy_max_over_idle_j_per_kg"].get<double>(),
             expected.kinetic_energy_max);
   EXPECT_GE(expected.kinetic_energy_max, expected.kinetic_energy);
@@ -173,6 +207,45 @@ TEST(FlowStop, DisabledOrNeverMetRunsToTheEndTime) {
   auto o = clogged(0.8);
   o.push_back("stop.max_speed=0");
   EXPECT_EQ(run_in(test::design1(o), strict).stop_reason, StopReason::kEndTime);
+}
+
+// The mean speed the stop compares: distance from the snapshot over the time since, whatever the speed
+// at the moment (a body rocking in place moves fast and goes nowhere), matched by id however the bodies
+// were reordered, the discharged left out, and a body the snapshot does not know never counted as still.
+TEST(FlowStop, TheMeanSpeedIsTheDistanceFromTheSnapshotOverTheTimeSince) {
+  World w;
+  w.id = {7, 3, 5};
+  w.position = {Vec3(0, 0, 0.1), Vec3(0.1, 0, 0.1), Vec3(0.2, 0, 0.1)};
+  w.velocity = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  w.discharged = {0, 0, 0};
+  w.time = 2.0;
+  const PositionSnapshot snap = position_snapshot(w);
+  EXPECT_EQ(snap.ids, (std::vector<BodyId>{3, 5, 7})) << "ascending ids";
+  EXPECT_EQ(snap.positions[0], Vec3(0.1, 0, 0.1));
+  EXPECT_EQ(snap.time, 2.0);
+
+  // 1.25 s later: body 3 has gone 2 mm, body 7 rocks at 10 mm/s but is back where it was.
+  w.time = 3.25;
+  w.position[1].z() -= 2e-3;
+  w.velocity[0] = Vec3(0, 0, 1e-2);
+  // Reordered, as a compaction would leave them.
+  std::swap(w.id[0], w.id[2]);
+  std::swap(w.position[0], w.position[2]);
+  EXPECT_NEAR(fastest_mean_speed(w, snap), 2e-3 / 1.25, 1e-15);  // 0.1 - 2e-3 rounds at 1e-17 m
+  // A discharged body does not count, however far it has gone.
+  w.position[1].z() -= 0.5;
+  w.discharged[1] = 1;
+  EXPECT_EQ(fastest_mean_speed(w, snap), 0.0);
+  // A body in the hopper that the snapshot does not hold: not still.
+  w.id[1] = 11;
+  w.discharged[1] = 0;
+  EXPECT_EQ(fastest_mean_speed(w, snap), std::numeric_limits<double>::infinity());
+  // No time since the snapshot: not still; no body in the hopper: nothing moves.
+  w.id[1] = 3;
+  w.time = snap.time;
+  EXPECT_EQ(fastest_mean_speed(w, snap), std::numeric_limits<double>::infinity());
+  w.discharged = {1, 1, 1};
+  EXPECT_EQ(fastest_mean_speed(w, snap), 0.0);
 }
 
 TEST(FlowStop, TheBedIsRecordedWhenTheGateStartsToOpen) {
