@@ -5,13 +5,15 @@ Reads a run's frames (particles_NNNNNN.vtu), mass.csv and run.json, and finds th
 the flow stop of run.hpp holds: no body discharged for stop.idle_time (from mass.csv), the kinetic energy
 of translation per kilogram in the hopper at most stop.kinetic_energy, and no body in the hopper that
 has moved faster than stop.max_speed on average over the idle time (its centre now against the frame
-one idle time earlier). It prints that time, the mass in the hopper then and at the run's end, and the
+at the solver's position snapshot: due every idle time / 4 from the earliest stop minus the idle time,
+the newest at least the idle time old). It prints that time, the mass in the hopper then and at the run's end, and the
 run's own stop, so a run made with the earlier criterion (the speed of the fastest body at the record)
 can be compared with the current one, and a run that reached its end time shows whether the stop would
 have changed its residual.
 
 Frames only, so it is coarser than the solver (frames every output.frame_interval, not every mass
-record) and its energy has no rotational part; the solver's own stop is exact. Needs VTK's Python
+record) and its energy has no rotational part (the frames hold no inertia), so it can find the
+criterion holding a frame before the solver would; the solver's own stop is exact. Needs VTK's Python
 modules: run it with pvpython (Debian's paraview), e.g.
 
     pvpython study/flow_stop_replay.py study/results/full/d1-cls1 [RUN_DIR ...]
@@ -25,6 +27,8 @@ import os
 import sys
 
 from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
+
+SNAPSHOTS_PER_IDLE = 4  # run.hpp: kSnapshotsPerIdle
 
 
 def read_frame(path):
@@ -105,9 +109,16 @@ def replay(run_dir):
         last = max([d for d in discharges if d <= t + 1e-9], default=0.0)
         if t - last < idle - 1e-9:
             continue
-        # The newest frame at least the idle time old.
-        k = max((j for j in range(i) if times[j] is not None and times[j] <= t - idle + 1e-9), default=None)
-        if k is None:
+        # The solver's reference: its snapshots are due every idle time / 4 from the earliest stop minus
+        # the idle time, and the one compared is the newest at least the idle time old; take the first
+        # frame at or after that due time (the same state when the frame interval divides idle / 4).
+        period = idle / SNAPSHOTS_PER_IDLE
+        first_due = stop["earliest_s"] - idle
+        due = first_due + math.floor((t - idle - first_due + 1e-9) / period) * period
+        if due < first_due - 1e-9:
+            continue
+        k = min((j for j in range(i) if times[j] is not None and times[j] >= due - 1e-9), default=None)
+        if k is None or times[k] > t - idle + 1e-9:
             continue
         then_time, then = frame(k)
         mass = sum(m for _, _, m in bodies.values())

@@ -32,3 +32,15 @@ if(POLYDEM_SNAKEMAKE)
 else()
   message(STATUS "snakemake not found: the study workflow test is not registered")
 endif()
+
+# study/flow_stop_replay.py (pvpython, VTK's Python modules) finds the solver's own flow stop in the frames
+# of a small run, about five seconds.
+find_program(POLYDEM_PVPYTHON pvpython)
+if(POLYDEM_PVPYTHON)
+  add_test(NAME StudyTools.FlowStopReplayFindsTheSolversStop
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/flow_stop_replay_test.sh ${PROJECT_SOURCE_DIR}
+                   $<TARGET_FILE:polydem-solve> ${POLYDEM_PVPYTHON} ${CMAKE_CURRENT_BINARY_DIR}/flow_stop_replay)
+  set_tests_properties(StudyTools.FlowStopReplayFindsTheSolversStop PROPERTIES LABELS study TIMEOUT 300)
+else()
+  message(STATUS "pvpython not found: the flow-stop replay test is not registered")
+endif()
