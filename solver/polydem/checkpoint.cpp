@@ -559,6 +559,11 @@ void check_checkpoint_state(const Checkpoint& c, const Scene& scene, const std::
         (k > 0 && !(r.position_snapshots[k - 1].time < snap.time)))
       bad("the flow stop's position snapshot " + std::to_string(k));
   }
+  // The run catches the snapshot clock up one period at a time from here: it must not lie before the
+  // first snapshot's time (nor be a NaN), or that would never end.
+  const double first_snapshot = scene.probe.gate_open_end + scene.stop.margin - scene.stop.idle_time;
+  if (!std::isfinite(r.next_snapshot_time) || !(r.next_snapshot_time >= first_snapshot - scene.time_step))
+    bad("the flow stop's next snapshot time (" + std::to_string(r.next_snapshot_time) + " s)");
 }
 
 void restore_checkpoint(Solver& solver, Checkpoint& c, NeighbourTracker& tracker) {

@@ -241,6 +241,16 @@ TEST_F(CheckpointRefusal, EditedContentsWithAValidChecksum) {
   q.world.orientation[1].coeffs() *= 1.001;
   EXPECT_NE(refusal(q).find("body 1 has an orientation that is not a unit quaternion"), std::string::npos)
       << refusal(q);
+  // The flow stop's snapshots: ids and positions that do not pair up, and a next snapshot time the run's
+  // catch-up loop would never reach from.
+  Checkpoint snap = decode_checkpoint(bytes_, "ckpt");
+  snap.run.position_snapshots.push_back(PositionSnapshot{0.01, {1, 2}, {Vec3::Zero()}});
+  EXPECT_NE(refusal(snap).find("the flow stop's position snapshot 0"), std::string::npos) << refusal(snap);
+  Checkpoint next = decode_checkpoint(bytes_, "ckpt");
+  next.run.next_snapshot_time = -1e300;
+  EXPECT_NE(refusal(next).find("the flow stop's next snapshot time"), std::string::npos) << refusal(next);
+  next.run.next_snapshot_time = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(refusal(next).find("the flow stop's next snapshot time"), std::string::npos) << refusal(next);
 }
 
 // A rotating body whose angular momentum would overflow the next free rotation (the checkpoint fuzz
