@@ -13,6 +13,7 @@
 
 #include "polydem/checkpoint.hpp"
 #include "solve_process.hpp"
+#include "test_scenes.hpp"
 
 namespace polydem::test {
 namespace {
@@ -278,11 +279,10 @@ TEST(CheckpointCliFlowStop, AResumeInsideTheWindowStopsWhereTheUninterruptedRunS
   auto arguments = [&](const fs::path& out) {
     std::vector<std::string> a = {POLYDEM_SOLVE_BIN,
                                   std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design1.cfg"};
-    for (const char* o : {"fill.mass=1.5", "hopper.orifice_side=0.02", "hopper.gate_open_start=0.35",
-                          "hopper.gate_open_end=0.4", "stop.margin=0.3", "stop.idle_time=0.2",
-                          "output.checkpoint_interval=1e-6", "output.frame_interval=0.01"})
-      a.insert(a.end(), {"--set", o});
-    a.insert(a.end(), {"--end-time", "2", "--threads", "1", "--out", out.string()});
+    std::vector<std::string> sets = clogged_hopper_overrides(2.0);
+    sets.insert(sets.end(), {"output.checkpoint_interval=1e-6", "output.frame_interval=0.01"});
+    for (const std::string& o : sets) a.insert(a.end(), {"--set", o});
+    a.insert(a.end(), {"--threads", "1", "--out", out.string()});
     return a;
   };
   ASSERT_EQ(run_solve(arguments(root / "reference"), root / "reference.err"), 0)

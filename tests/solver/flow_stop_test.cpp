@@ -123,16 +123,8 @@ Replay replay(const Scene& scene) {
   return r;
 }
 
-// 1.5 kg of spheres in design 1 behind an orifice narrower than a sphere: nothing can leave, so the flow
-// "stops" as soon as the bed is still and the earliest time has come.
 std::vector<std::string> clogged(double end_time) {
-  return {"fill.mass=1.5",
-          "hopper.orifice_side=0.02",
-          "hopper.gate_open_start=0.35",
-          "hopper.gate_open_end=0.4",
-          "stop.margin=0.3",
-          "stop.idle_time=0.2",
-          "time.end_time=" + std::to_string(end_time)};
+  return test::clogged_hopper_overrides(end_time);
 }
 
 TEST(FlowStop, AClosedOrificeStopsOnceTheBedIsStillAndNotBeforeTheMargin) {

@@ -62,4 +62,16 @@ inline std::vector<std::string> small_hopper_overrides(double end_time) {
           "time.end_time=" + std::to_string(end_time), "output.frame_interval=0.05"};
 }
 
+// 1.5 kg of spheres in design 1 behind an orifice narrower than a sphere: nothing can leave, so the flow
+// "stops" as soon as the bed is still and the earliest time (0.7 s) has come.
+inline std::vector<std::string> clogged_hopper_overrides(double end_time) {
+  return {"fill.mass=1.5",
+          "hopper.orifice_side=0.02",
+          "hopper.gate_open_start=0.35",
+          "hopper.gate_open_end=0.4",
+          "stop.margin=0.3",
+          "stop.idle_time=0.2",
+          "time.end_time=" + std::to_string(end_time)};
+}
+
 }  // namespace polydem::test
