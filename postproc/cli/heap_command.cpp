@@ -8,10 +8,10 @@
 
 #include <boost/program_options.hpp>
 
+#include "command_line.hpp"
 #include "polydem_post/errors.hpp"
 #include "polydem_post/heap_profile.hpp"
 #include "polydem_post/zone_run_info.hpp"
-#include "text_file.hpp"
 
 namespace po = boost::program_options;
 
@@ -74,20 +74,7 @@ int run(const std::vector<std::string>& args) {
          "with --table: write the Markdown table to a file instead of printing it");
   option("allow-unfinished",
          "measure a run that did not finish, at a frame it wrote, with a warning (not with --table)");
-  po::options_description hidden;
-  hidden.add_options()("run-dir", po::value<std::string>());
-  po::options_description all;
-  all.add(visible).add(hidden);
-  po::positional_options_description positional;
-  positional.add("run-dir", 1);
-
-  po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(args).options(all).positional(positional).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& error) {
-    throw RequestError(std::string(error.what()) + " (see polydem-post heap --help)");
-  }
+  const po::variables_map vm = parse_command_line("heap", visible, args, "run-dir");
   if (vm.count("help") != 0) {
     std::cout
         << visible

@@ -27,6 +27,8 @@
 #include <vtkOutputWindow.h>
 #include <boost/program_options.hpp>
 
+#include "command_line.hpp"
+#include "heap_command.hpp"
 #include "polydem/output_contract.hpp"
 #include "polydem_post/discharge.hpp"
 #include "polydem_post/errors.hpp"
@@ -36,7 +38,6 @@
 #include "polydem_post/number_text.hpp"
 #include "polydem_post/study_results.hpp"
 #include "polydem_post/study_tables.hpp"
-#include "heap_command.hpp"
 #include "zones_command.hpp"
 
 namespace po = boost::program_options;
@@ -108,20 +109,7 @@ ExitCode run_discharge(const std::vector<std::string>& args) {
   option("allow-unfinished",
          "read a run that did not finish (interrupted, failed or killed) up to its last frame, with a "
          "warning; without it such a run is refused (exit 2)");
-  po::options_description hidden;
-  hidden.add_options()("run-dir", po::value<std::string>());
-  po::options_description all;
-  all.add(visible).add(hidden);
-  po::positional_options_description positional;
-  positional.add("run-dir", 1);
-
-  po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(args).options(all).positional(positional).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& error) {
-    throw RequestError(std::string(error.what()) + " (see polydem-post discharge --help)");
-  }
+  const po::variables_map vm = parse_command_line("discharge", visible, args, "run-dir");
   if (vm.count("help") != 0) {
     std::cout << visible << "\nExample:\n  polydem-post discharge runs/spheres --window-length 0.8\n\n"
               << kExitCodesHelp;
@@ -166,18 +154,7 @@ ExitCode run_discharge(const std::vector<std::string>& args) {
 bool parse_study_options(const std::string& command, po::options_description& visible,
                          const std::vector<std::string>& args, po::variables_map& vm,
                          std::string_view example) {
-  po::options_description hidden;
-  hidden.add_options()("results-dir", po::value<std::string>());
-  po::options_description all;
-  all.add(visible).add(hidden);
-  po::positional_options_description positional;
-  positional.add("results-dir", 1);
-  try {
-    po::store(po::command_line_parser(args).options(all).positional(positional).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& error) {
-    throw RequestError(std::string(error.what()) + " (see polydem-post " + command + " --help)");
-  }
+  vm = parse_command_line(command, visible, args, "results-dir");
   if (vm.count("help") != 0) {
     std::cout << visible << "\nExample:\n  " << example << "\n\n" << kExitCodesHelp;
     return false;
@@ -185,18 +162,6 @@ bool parse_study_options(const std::string& command, po::options_description& vi
   if (vm.count("results-dir") == 0)
     throw RequestError("missing RESULTS_DIR (see polydem-post " + command + " --help)");
   return true;
-}
-
-// Writes `text` to dir/name through a temporary file, so a reader never sees half a file.
-void write_output_file(const std::filesystem::path& dir, const std::string& name, const std::string& text) {
-  const std::filesystem::path file = dir / name, partial = dir / (name + ".tmp");
-  {
-    std::ofstream out(partial);
-    out << text;
-    out.flush();
-    if (!out) throw RequestError(partial.string() + ": cannot be written");
-  }
-  std::filesystem::rename(partial, file);
 }
 
 // Every problem on its own line; the exit code says whether any is an input problem.
@@ -282,8 +247,8 @@ ExitCode run_tables(const std::vector<std::string>& args) {
   if (vm.count("out") != 0 && code == ExitCode::kOk) {
     const std::filesystem::path out = vm["out"].as<std::string>();
     std::filesystem::create_directories(out);
-    write_output_file(out, "tables.md", markdown);
-    for (const TextFile& file : tables_csv(tables)) write_output_file(out, file.name, file.text);
+    write_text_file(out / "tables.md", markdown);
+    for (const TextFile& file : tables_csv(tables)) write_text_file(out / file.name, file.text);
   }
   return code;
 }

@@ -8,13 +8,13 @@
 
 #include <boost/program_options.hpp>
 
+#include "command_line.hpp"
 #include "polydem_post/errors.hpp"
 #include "polydem_post/number_text.hpp"
 #include "polydem_post/zone_analysis.hpp"
 #include "polydem_post/zone_output.hpp"
 #include "polydem_post/zone_run_info.hpp"
 #include "polydem_post/zone_table.hpp"
-#include "text_file.hpp"
 
 namespace po = boost::program_options;
 
@@ -101,20 +101,7 @@ int run(const std::vector<std::string>& args) {
   option("csv", po::value<std::string>()->value_name("OUT.csv"), "with --table: write the table as CSV");
   option("markdown", po::value<std::string>()->value_name("OUT.md"),
          "with --table: write the Markdown table to a file instead of printing it");
-  po::options_description hidden;
-  hidden.add_options()("run-dir", po::value<std::string>());
-  po::options_description all;
-  all.add(visible).add(hidden);
-  po::positional_options_description positional;
-  positional.add("run-dir", 1);
-
-  po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(args).options(all).positional(positional).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& error) {
-    throw RequestError(std::string(error.what()) + " (see polydem-post zones --help)");
-  }
+  const po::variables_map vm = parse_command_line("zones", visible, args, "run-dir");
   if (vm.count("help") != 0) {
     std::cout << visible
               << "\nExamples:\n  polydem-post zones runs/d1-sphere\n"

@@ -208,10 +208,7 @@ HeapReport analyse_heap(const std::filesystem::path& run_dir, const ZoneRunInfo&
     }
     chosen = &*nearest;
   }
-  if (!std::filesystem::is_regular_file(chosen->file)) {
-    throw InputError(chosen->file, "missing, but listed in " + collection.pvd.string());
-  }
-  HeapReport report = analyse_heap_frame(read_zone_frame(chosen->file), info.hopper, options);
+  HeapReport report = analyse_heap_frame(read_listed_zone_frame(*chosen, collection), info.hopper, options);
   report.run_dir = run_dir;
   return report;
 }
@@ -223,10 +220,7 @@ std::vector<HeapReport> analyse_heap_series(const std::filesystem::path& run_dir
   std::vector<HeapReport> series;
   for (const FrameEntry& entry : collection.particle_frames) {
     if (entry.time < from - kFrameTimeRelativeTolerance * std::max(1.0, std::abs(from))) continue;
-    if (!std::filesystem::is_regular_file(entry.file)) {
-      throw InputError(entry.file, "missing, but listed in " + collection.pvd.string());
-    }
-    series.push_back(analyse_heap_frame(read_zone_frame(entry.file), info.hopper, options));
+    series.push_back(analyse_heap_frame(read_listed_zone_frame(entry, collection), info.hopper, options));
     series.back().run_dir = run_dir;
   }
   if (series.empty()) {

@@ -2,20 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "polydem_post/errors.hpp"
 #include "polydem_post/number_text.hpp"
 #include "polydem_post/run_collection.hpp"
+#include "polydem_post/text_file.hpp"
 
 namespace polydem {
 
 namespace {
-
-// run.pvd carries times as text, which a writer may round; the frame's binary field value is exact.
-// Only a disagreement far beyond rounding means the collection points at the wrong file.
-constexpr double kPvdTimeRelativeTolerance = 1e-6;
 
 void require_run_constant(const ParticleFrame& frame, const char* name, double value, double first) {
   if (value != first) {
@@ -47,15 +44,9 @@ HopperSeries read_hopper_series(const std::filesystem::path& run_dir, Unfinished
   series.run_dir = run_dir;
   series.unfinished = collection.unfinished;
   for (const FrameEntry& entry : collection.particle_frames) {
-    if (!std::filesystem::is_regular_file(entry.file)) {
-      throw InputError(entry.file, "missing, but listed in " + collection.pvd.string());
-    }
+    require_listed_frame_exists(entry, collection);
     const ParticleFrame frame = read_particle_frame(entry.file);
-    if (std::abs(frame.time - entry.time) > kPvdTimeRelativeTolerance * std::max(1.0, std::abs(frame.time))) {
-      throw InputError(frame.file, "field data time " + shortest_text(frame.time) +
-                                       " s disagrees with its run.pvd timestep " + shortest_text(entry.time) +
-                                       " s");
-    }
+    require_listed_frame_time(frame.file, frame.time, entry);
     if (series.time.empty()) {
       series.initial_mass = frame.initial_mass;
       series.gate_open_end_time = frame.gate_open_end_time;
@@ -78,15 +69,13 @@ HopperSeries read_hopper_series(const std::filesystem::path& run_dir, Unfinished
 }
 
 void write_hopper_series_csv(const HopperSeries& series, const std::filesystem::path& out) {
-  std::ofstream stream(out);
-  if (!stream) throw RequestError(out.string() + ": cannot be opened for writing");
-  stream << "time_s,mass_in_hopper_kg,bodies_in_hopper\n";
+  std::ostringstream csv;
+  csv << "time_s,mass_in_hopper_kg,bodies_in_hopper\n";
   for (std::size_t i = 0; i < series.time.size(); ++i) {
-    stream << shortest_text(series.time[i]) << ',' << shortest_text(series.mass_in_hopper[i]) << ','
-           << series.bodies_in_hopper[i] << '\n';
+    csv << shortest_text(series.time[i]) << ',' << shortest_text(series.mass_in_hopper[i]) << ','
+        << series.bodies_in_hopper[i] << '\n';
   }
-  stream.flush();
-  if (!stream) throw RequestError(out.string() + ": writing failed");
+  write_text_file(out, csv.str());
 }
 
 }  // namespace polydem

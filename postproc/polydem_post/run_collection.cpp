@@ -273,4 +273,20 @@ RunCollection read_run_collection(const std::filesystem::path& run_dir, Unfinish
   return collection;
 }
 
+void require_listed_frame_exists(const FrameEntry& entry, const RunCollection& collection) {
+  if (!std::filesystem::is_regular_file(entry.file)) {
+    throw InputError(entry.file, "missing, but listed in " + collection.pvd.string());
+  }
+}
+
+void require_listed_frame_time(const std::filesystem::path& frame_file, double field_time,
+                               const FrameEntry& entry) {
+  constexpr double kPvdTimeRelativeTolerance = 1e-6;
+  if (std::abs(field_time - entry.time) > kPvdTimeRelativeTolerance * std::max(1.0, std::abs(field_time))) {
+    throw InputError(frame_file, "field data time " + shortest_text(field_time) +
+                                     " s disagrees with its run.pvd timestep " + shortest_text(entry.time) +
+                                     " s");
+  }
+}
+
 }  // namespace polydem

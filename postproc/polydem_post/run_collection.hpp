@@ -47,4 +47,18 @@ std::string unfinished_run_message(const std::filesystem::path& run_dir);
 RunCollection read_run_collection(const std::filesystem::path& run_dir,
                                   UnfinishedRun unfinished = UnfinishedRun::kRefuse);
 
+// What every reader of a listed frame checks, before and after reading it. read_run_collection checks
+// that each listed file exists when the collection is read; a frame can still vanish before its turn
+// (a run directory cleaned while a long pass reads it), so a reader checks again.
+//
+// Throws InputError naming the frame when it is no longer a regular file ("missing, but listed in
+// run.pvd").
+void require_listed_frame_exists(const FrameEntry& entry, const RunCollection& collection);
+
+// run.pvd carries times as text, which a writer may round; a frame's binary field value is exact. Only a
+// disagreement far beyond rounding (relative 1e-6) means the collection points at the wrong file.
+// Throws InputError naming the frame file when its field-data time and its run.pvd timestep disagree.
+void require_listed_frame_time(const std::filesystem::path& frame_file, double field_time,
+                               const FrameEntry& entry);
+
 }  // namespace polydem

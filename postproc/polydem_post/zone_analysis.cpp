@@ -14,8 +14,6 @@ namespace polydem {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// run.pvd's time is text; the frame's is binary and exact (as in hopper_mass.cpp).
-constexpr double kPvdTimeRelativeTolerance = 1e-6;
 // run.json holds the gate time as the text the user wrote; the frames hold the double the solver used.
 constexpr double kGateTimeTolerance = 1e-6;  // s
 
@@ -369,7 +367,7 @@ ZoneReport analyse_zones(const std::filesystem::path& run_dir, const ZoneRunInfo
   const auto& entries = collection.particle_frames;
 
   // The default start needs the gate time, which the frames carry; the first frame is read for it.
-  const ZoneFrame first = read_zone_frame(entries.front().file);
+  const ZoneFrame first = read_listed_zone_frame(entries.front(), collection);
   if (std::abs(first.gate_open_end_time - info.gate_open_end) > kGateTimeTolerance) {
     throw InputError(info.run_json, "hopper.gate_open_end is " + shortest_text(info.gate_open_end) +
                                         " s but the frames say " + shortest_text(first.gate_open_end_time) +
@@ -390,15 +388,7 @@ ZoneReport analyse_zones(const std::filesystem::path& run_dir, const ZoneRunInfo
   std::vector<double> times;
   for (const FrameEntry& entry : entries) {
     if (!window.contains(entry.time)) continue;
-    if (!std::filesystem::is_regular_file(entry.file)) {
-      throw InputError(entry.file, "missing, but listed in " + collection.pvd.string());
-    }
-    const ZoneFrame frame = read_zone_frame(entry.file);
-    if (std::abs(frame.time - entry.time) > kPvdTimeRelativeTolerance * std::max(1.0, std::abs(frame.time))) {
-      throw InputError(frame.file, "field data time " + shortest_text(frame.time) +
-                                       " s disagrees with its run.pvd timestep " + shortest_text(entry.time) +
-                                       " s");
-    }
+    const ZoneFrame frame = read_listed_zone_frame(entry, collection);
     require_same_constant(frame, first, "probe_floor_z", frame.probe_floor_z, first.probe_floor_z);
     require_same_constant(frame, first, "gate_open_end_time", frame.gate_open_end_time,
                           first.gate_open_end_time);

@@ -138,4 +138,11 @@ ZoneFrame read_zone_frame(const std::filesystem::path& file) {
   return frame;
 }
 
+ZoneFrame read_listed_zone_frame(const FrameEntry& entry, const RunCollection& collection) {
+  require_listed_frame_exists(entry, collection);
+  ZoneFrame frame = read_zone_frame(entry.file);
+  require_listed_frame_time(frame.file, frame.time, entry);
+  return frame;
+}
+
 }  // namespace polydem

@@ -12,6 +12,8 @@
 #include <vtkSmartPointer.h>
 #include <vtkUnstructuredGrid.h>
 
+#include "polydem_post/run_collection.hpp"
+
 namespace polydem {
 
 struct ZoneFrame {
@@ -36,5 +38,9 @@ struct ZoneFrame {
 // here (time, probe_floor_z, gate_open_end_time; id, mass, bounding_radius, center, velocity), has an
 // array of the wrong width, holds a non-finite value, or gives one body different values on two points.
 ZoneFrame read_zone_frame(const std::filesystem::path& file);
+
+// A frame of a run's collection: read_zone_frame, and also an InputError when the file has gone since the
+// collection was read, or when its field-data time is not the time run.pvd lists it at (run_collection.hpp).
+ZoneFrame read_listed_zone_frame(const FrameEntry& entry, const RunCollection& collection);
 
 }  // namespace polydem

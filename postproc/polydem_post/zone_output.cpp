@@ -1,7 +1,6 @@
 #include "polydem_post/zone_output.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 #include <string>
 
@@ -23,19 +22,13 @@
 #include "polydem/output_contract.hpp"
 #include "polydem_post/errors.hpp"
 #include "polydem_post/number_text.hpp"
+#include "polydem_post/text_file.hpp"
 
 namespace polydem {
 
 namespace {
 
 constexpr const char* kSummaryName = "zones.json";
-
-void write_text(const std::filesystem::path& file, const std::string& text) {
-  std::ofstream stream(file);
-  stream << text;
-  stream.close();
-  if (!stream) throw RequestError(file.string() + ": cannot write");
-}
 
 template <typename Writer>
 void write_vtk(const std::filesystem::path& file, Writer* writer) {
@@ -137,7 +130,7 @@ void write_bands(const ZoneReport& report, const std::filesystem::path& file) {
         << csv_number(band.centre_downward_velocity) << ',' << (band.evaluated ? 1 : 0) << ','
         << csv_number(band.index) << '\n';
   }
-  write_text(file, csv.str());
+  write_text_file(file, csv.str());
 }
 
 nlohmann::json json_number(double value) {
@@ -171,7 +164,7 @@ void write_summary(const ZoneReport& report, const std::filesystem::path& file) 
         {"min_occupancy_bodies_per_frame", o.min_occupancy},
         {"min_bodies", o.min_bodies}}},
   };
-  write_text(file, json.dump(2) + "\n");
+  write_text_file(file, json.dump(2) + "\n");
 }
 
 void write_frame_copies(const ZoneReport& report, const std::filesystem::path& dir,
@@ -222,7 +215,7 @@ void write_frame_copies(const ZoneReport& report, const std::filesystem::path& d
     }
   }
   pvd << "  </Collection>\n</VTKFile>\n";
-  write_text(dir / "zones.pvd", pvd.str());
+  write_text_file(dir / "zones.pvd", pvd.str());
 }
 
 }  // namespace

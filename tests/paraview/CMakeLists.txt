@@ -1,6 +1,7 @@
 # The zones command and the ParaView pipelines (postproc/paraview/*.py), tested on small runs made here
 # by polydem-solve; the render fixture makes its zone frames with `polydem-post zones`.
-add_executable(zones_command_test zones_command_test.cpp ${PROJECT_SOURCE_DIR}/postproc/cli/zones_command.cpp)
+add_executable(zones_command_test zones_command_test.cpp ${PROJECT_SOURCE_DIR}/postproc/cli/zones_command.cpp
+                                  ${PROJECT_SOURCE_DIR}/postproc/cli/command_line.cpp)
 target_include_directories(zones_command_test PRIVATE ${PROJECT_SOURCE_DIR}/postproc/cli)
 target_link_libraries(zones_command_test PRIVATE polydem_post Boost::program_options GTest::gtest_main)
 target_compile_definitions(zones_command_test PRIVATE POLYDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

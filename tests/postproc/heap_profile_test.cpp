@@ -9,18 +9,18 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <filesystem>
 #include <string>
 #include <vector>
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include "polydem_post/errors.hpp"
 #include "polydem_post/heap_profile.hpp"
 #include "polydem_post/zone_run_info.hpp"
+#include "synthetic_run.hpp"
 #include "zone_run_writer.hpp"
 
 namespace polydem {
@@ -42,7 +42,9 @@ ZoneHopper flat_hopper() {
   return hopper;
 }
 
-double tan_deg(double degrees) { return std::tan(degrees * kPi / 180.0); }
+double tan_deg(double degrees) {
+  return std::tan(degrees * kPi / 180.0);
+}
 
 struct Bed {
   ZoneFrame frame;
@@ -143,8 +145,8 @@ TEST(HeapProfile, OneTallColumnDoesNotMoveTheMedian) {
 TEST(HeapProfile, DischargedBodiesAndBodiesOverTheOrificeAreNotTheHeap) {
   Bed bed = wedge(30.0, 50.0);
   for (int k = -7; k <= 7; ++k) bed.add(0.01 * k, 0.0, 0.3);  // 15 falling through the orifice
-  bed.add(0.15, 0.0, -0.5);                                         // discharged, below the plane
-  bed.add(-0.15, 0.0, -kRadius - 1e-9);                             // just discharged
+  bed.add(0.15, 0.0, -0.5);                                   // discharged, below the plane
+  bed.add(-0.15, 0.0, -kRadius - 1e-9);                       // just discharged
   const HeapReport r = measure(bed);
   EXPECT_NEAR(r.minus_x.angle_deg, 30.0, 1e-9);
   EXPECT_NEAR(r.plus_x.angle_deg, 50.0, 1e-9);
@@ -241,14 +243,6 @@ TEST(HeapProfile, SlopedHoppersAndBadOptionsAreRefused) {
 
 class HeapRunDir : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("heap_profile_test_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   // Three frames (0, 0.05, 0.1 s): the first two hold the 30/50-degree wedge, the last a 40-degree one.
   void write_run(const test::DiskRunJson& json = {}) const {
     test::write_disk_frames(dir_, 3, bodies(wedge(30.0, 50.0)), 0.2);
@@ -265,7 +259,8 @@ class HeapRunDir : public ::testing::Test {
     return out;
   }
 
-  fs::path dir_;
+  ScratchDir scratch_;  // removed with the fixture
+  const fs::path dir_ = scratch_.path();
 };
 
 TEST_F(HeapRunDir, TheLastFrameByDefaultAndAnyFrameByItsTime) {
@@ -297,7 +292,8 @@ TEST_F(HeapRunDir, TheSeriesHasEveryFrameFromItsStart) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "time_s,bodies_in_hopper,minus_x_deg,plus_x_deg,drained_angle_deg,minus_x_wall_height_m,"
             "plus_x_wall_height_m");
-  EXPECT_NE(csv.find("\n0.1," + std::to_string(later.back().bodies_in_hopper) + ",40,40,40,"), std::string::npos)
+  EXPECT_NE(csv.find("\n0.1," + std::to_string(later.back().bodies_in_hopper) + ",40,40,40,"),
+            std::string::npos)
       << csv;
   try {
     analyse_heap_series(dir_, info, {}, 1.0);
@@ -320,6 +316,33 @@ TEST_F(HeapRunDir, ATimeBetweenFramesNamesTheNearest) {
     EXPECT_NE(std::string(error.what()).find("the nearest are at 0 s, 0.05 s, 0.1 s"), std::string::npos)
         << error.what();
   }
+}
+
+// A frame whose own time is not the time run.pvd lists it at is another run's frame, or a renamed one:
+// the angle would be reported at the wrong time, so the frame is refused, by one run and by the series.
+TEST_F(HeapRunDir, AFrameWhoseTimeDisagreesWithRunPvdIsRefused) {
+  write_run();
+  test::write_disk_frame(dir_ / "particles_000002.vtu", 0.3, bodies(wedge(40.0, 40.0)), 0.2);
+  const ZoneRunInfo info = read_zone_run_info(dir_);
+  for (bool series : {false, true}) {
+    try {
+      if (series) {
+        analyse_heap_series(dir_, info, {}, 0.0);
+      } else {
+        analyse_heap(dir_, info, {});
+      }
+      FAIL() << "no error" << (series ? " (series)" : "");
+    } catch (const InputError& error) {
+      const std::string what = error.what();
+      EXPECT_NE(what.find("particles_000002.vtu"), std::string::npos) << what;
+      EXPECT_NE(what.find("field data time 0.3 s disagrees with its run.pvd timestep 0.1 s"),
+                std::string::npos)
+          << what;
+    }
+  }
+  HeapOptions earlier;  // a frame that agrees is still measured
+  earlier.time = 0.05;
+  EXPECT_NEAR(analyse_heap(dir_, info, earlier).plus_x.angle_deg, 50.0, 1e-9);
 }
 
 TEST_F(HeapRunDir, AnUnfinishedRunIsRefusedUnlessAllowed) {
@@ -353,9 +376,10 @@ TEST_F(HeapRunDir, TheTableTakesFlatRunsAndLeavesOutSlopedOnes) {
   EXPECT_NE(md.find("| 1 | cls1 | 0.05 | "), std::string::npos) << md;
   EXPECT_NE(md.find("| 30 | 50 | 40 |"), std::string::npos) << md;
   const std::string csv = heap_table_csv(entries);
-  EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "run,design,shape,time_s,bodies_in_hopper,column_width_m,minus_x_deg,plus_x_deg,drained_angle_deg,"
-            "minus_x_wall_height_m,plus_x_wall_height_m");
+  EXPECT_EQ(
+      csv.substr(0, csv.find('\n')),
+      "run,design,shape,time_s,bodies_in_hopper,column_width_m,minus_x_deg,plus_x_deg,drained_angle_deg,"
+      "minus_x_wall_height_m,plus_x_wall_height_m");
   EXPECT_NE(csv.find("d1-cls1,1,cls1,0.05,"), std::string::npos) << csv;
 }
 
@@ -365,8 +389,9 @@ TEST_F(HeapRunDir, TheCommandPrintsTheProfileAndTheResultLine) {
   write_run();
   const auto run = [&](const std::string& arguments, std::string& out, std::string& err) {
     const fs::path out_file = dir_ / "cli.out", err_file = dir_ / "cli.err";
-    const std::string command = std::string("'") + POLYDEM_POST_EXECUTABLE + "' heap '" + dir_.string() + "' " +
-                                arguments + " >'" + out_file.string() + "' 2>'" + err_file.string() + "'";
+    const std::string command = std::string("'") + POLYDEM_POST_EXECUTABLE + "' heap '" + dir_.string() +
+                                "' " + arguments + " >'" + out_file.string() + "' 2>'" + err_file.string() +
+                                "'";
     const int status = std::system(command.c_str());
     const auto slurp = [](const fs::path& file) {
       std::ostringstream text;

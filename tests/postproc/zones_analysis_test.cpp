@@ -16,11 +16,10 @@
 #include <utility>
 #include <vector>
 
-#include <unistd.h>
-
 #include "polydem_post/errors.hpp"
 #include "polydem_post/zone_analysis.hpp"
 #include "polydem_post/zone_run_info.hpp"
+#include "synthetic_run.hpp"
 #include "zone_run_writer.hpp"
 
 namespace polydem {
@@ -282,14 +281,6 @@ using test::DiskBody;
 
 class ZonesRunDir : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("zones_analysis_test_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   // Frames at t = 0, 0.05, ..., the same bodies in each (none from frame empty_from on); run.pvd and a
   // finished run.json.
   void write_run(int frame_count, const std::vector<DiskBody>& bodies, double json_gate_open_end,
@@ -317,7 +308,8 @@ class ZonesRunDir : public ::testing::Test {
     return bodies;
   }
 
-  fs::path dir_;
+  ScratchDir scratch_;  // removed with the fixture
+  const fs::path dir_ = scratch_.path();
   double gate_open_end_ = 0.2;
 };
 
