@@ -74,7 +74,7 @@ int run(const std::vector<std::string>& args) {
          "with --table: write the Markdown table to a file instead of printing it");
   option("allow-unfinished",
          "measure a run that did not finish, at a frame it wrote, with a warning (not with --table)");
-  const po::variables_map vm = parse_command_line("heap", visible, args, "run-dir");
+  const po::variables_map vm = parse_command_line("heap", visible, args, {"run-dir"});
   if (vm.count("help") != 0) {
     std::cout
         << visible

@@ -30,14 +30,19 @@
 #include "command_line.hpp"
 #include "heap_command.hpp"
 #include "polydem/output_contract.hpp"
+#include "polydem_post/archived_run.hpp"
 #include "polydem_post/discharge.hpp"
 #include "polydem_post/errors.hpp"
+#include "polydem_post/heap_profile.hpp"
 #include "polydem_post/hopper_mass.hpp"
 #include "polydem_post/mass_csv.hpp"
 #include "polydem_post/mass_plot.hpp"
 #include "polydem_post/number_text.hpp"
 #include "polydem_post/study_results.hpp"
 #include "polydem_post/study_tables.hpp"
+#include "polydem_post/zone_analysis.hpp"
+#include "polydem_post/zone_run_info.hpp"
+#include "polydem_post/zone_table.hpp"
 #include "zones_command.hpp"
 
 namespace po = boost::program_options;
@@ -109,7 +114,7 @@ ExitCode run_discharge(const std::vector<std::string>& args) {
   option("allow-unfinished",
          "read a run that did not finish (interrupted, failed or killed) up to its last frame, with a "
          "warning; without it such a run is refused (exit 2)");
-  const po::variables_map vm = parse_command_line("discharge", visible, args, "run-dir");
+  const po::variables_map vm = parse_command_line("discharge", visible, args, {"run-dir"});
   if (vm.count("help") != 0) {
     std::cout << visible << "\nExample:\n  polydem-post discharge runs/spheres --window-length 0.8\n\n"
               << kExitCodesHelp;
@@ -154,7 +159,7 @@ ExitCode run_discharge(const std::vector<std::string>& args) {
 bool parse_study_options(const std::string& command, po::options_description& visible,
                          const std::vector<std::string>& args, po::variables_map& vm,
                          std::string_view example) {
-  vm = parse_command_line(command, visible, args, "results-dir");
+  vm = parse_command_line(command, visible, args, {"results-dir"});
   if (vm.count("help") != 0) {
     std::cout << visible << "\nExample:\n  " << example << "\n\n" << kExitCodesHelp;
     return false;
@@ -332,7 +337,7 @@ ExitCode run_plot(const std::vector<std::string>& args) {
   std::map<int, std::vector<MassCurve>> by_design;
   std::vector<MassCurve> approaches;
   for (const RunResult& r : tables.runs) {
-    const HopperSeries series = read_hopper_series(r.run->dir);
+    const HopperSeries series = read_run_series(r.run->dir, r.run->info);
     MassCurve curve{r.run->label(), series.time, series.mass_in_hopper, r.run->shape_rank(),
                     r.run->approach_one};
     if (r.run->info.design == 1 && r.run->polyhedron) approaches.push_back(curve);
@@ -364,6 +369,53 @@ ExitCode run_heap(const std::vector<std::string>& args) {
   return ExitCode{run_heap_command(args)};
 }
 
+ExitCode run_archive(const std::vector<std::string>& args) {
+  po::options_description visible(
+      "Usage: polydem-post archive RUN_DIR OUT_DIR [options]\n"
+      "\n"
+      "Keeps a finished run without its frames and mass.csv, for a results tree that is committed or\n"
+      "moved: checks the frames against mass.csv (as discharge does) and writes OUT_DIR/run.json (a copy),\n"
+      "OUT_DIR/hopper_mass.csv (the mass in the hopper at every frame, written exactly) and\n"
+      "OUT_DIR/archive.json (the check, and the run's zones and heap rows, measured now with the default\n"
+      "options). `tables`, `plot`, `zones --table` and `heap --table` read such a directory as they read\n"
+      "the run, with the same numbers. Refuses an unfinished run, a failed check, and an OUT_DIR that\n"
+      "holds a run.\n"
+      "See postproc/DESIGN.md (Archived runs).\n"
+      "\n"
+      "Options");
+  auto option = visible.add_options();
+  option("help,h", "show this help");
+  option("tolerance", po::value<double>()->default_value(1e-9, "1e-9")->value_name("KG"),
+         "largest accepted |frame mass - mass.csv mass|, kg");
+  const po::variables_map vm = parse_command_line("archive", visible, args, {"run-dir", "out-dir"});
+  if (vm.count("help") != 0) {
+    std::cout << visible
+              << "\nExample:\n  polydem-post archive study/runs/full/d1-ps1 study/results/full/d1-ps1\n\n"
+              << kExitCodesHelp;
+    return ExitCode::kOk;
+  }
+  if (vm.count("run-dir") == 0 || vm.count("out-dir") == 0)
+    throw RequestError("give RUN_DIR and OUT_DIR (see polydem-post archive --help)");
+  const std::filesystem::path run_dir = vm["run-dir"].as<std::string>();
+  const std::filesystem::path out_dir = vm["out-dir"].as<std::string>();
+  if (!std::filesystem::is_directory(run_dir)) throw InputError(run_dir, "is not a directory");
+  // What the zones and heap tables need of the frames, measured now with the tables' defaults.
+  const ZoneRunInfo zone_info = read_zone_run_info(run_dir);
+  const ZoneOptions zone_options;
+  nlohmann::json zones;
+  try {
+    zones = zone_archive_row(analyse_zones(run_dir, zone_info, zone_options), "", zone_options);
+  } catch (const RequestError& error) {
+    zones = zone_archive_row(std::nullopt, error.what(), zone_options);
+  }
+  nlohmann::json heap;
+  if (zone_info.hopper.hopper_angle_deg == 0.0) heap = heap_archive_row(analyse_heap(run_dir, zone_info, {}));
+  const MassCsvCheck check = archive_run(run_dir, out_dir, vm["tolerance"].as<double>(), zones, heap);
+  std::cout << "archive result: " << out_dir.string() << ": " << check.row_of_frame.size()
+            << " frames, frames vs mass.csv max |dm| = " << significant_text(check.max_abs_dm, 3) << " kg\n";
+  return ExitCode::kOk;
+}
+
 constexpr std::array kCommands = {
     Command{"discharge",
             "mass in the hopper over time, discharge rate, residual mass; checked against mass.csv",
@@ -375,6 +427,8 @@ constexpr std::array kCommands = {
             run_zones},
     Command{"heap", "drained angle of the bed left in a flat-bottom hopper (or --table over a results tree)",
             run_heap},
+    Command{"archive", "keep a finished run without its frames: what tables and plot need, checked",
+            run_archive},
 };
 
 void print_general_help(std::ostream& out) {

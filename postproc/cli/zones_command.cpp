@@ -101,7 +101,7 @@ int run(const std::vector<std::string>& args) {
   option("csv", po::value<std::string>()->value_name("OUT.csv"), "with --table: write the table as CSV");
   option("markdown", po::value<std::string>()->value_name("OUT.md"),
          "with --table: write the Markdown table to a file instead of printing it");
-  const po::variables_map vm = parse_command_line("zones", visible, args, "run-dir");
+  const po::variables_map vm = parse_command_line("zones", visible, args, {"run-dir"});
   if (vm.count("help") != 0) {
     std::cout << visible
               << "\nExamples:\n  polydem-post zones runs/d1-sphere\n"

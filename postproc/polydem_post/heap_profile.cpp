@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "polydem_post/archived_run.hpp"
 #include "polydem_post/errors.hpp"
 #include "polydem_post/hopper_mass.hpp"
 #include "polydem_post/number_text.hpp"
@@ -287,6 +288,49 @@ std::string angle_text(const HeapSide& side) {
 
 }  // namespace
 
+namespace {
+
+double heap_number(const nlohmann::json& row, const char* key, const std::filesystem::path& file) {
+  if (!row.contains(key)) throw InputError(file, std::string("heap.") + key + " is missing");
+  const nlohmann::json& v = row.at(key);
+  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
+  if (!v.is_number()) throw InputError(file, std::string("heap.") + key + " is not a number");
+  return v.get<double>();
+}
+
+HeapReport heap_report_from_archive(const nlohmann::json& row, const std::filesystem::path& run_dir) {
+  const std::filesystem::path file = run_dir / kArchiveJsonName;
+  if (!row.is_object()) throw InputError(file, "holds no heap row, and the run's frames are not kept");
+  HeapReport r;
+  r.run_dir = run_dir;
+  r.time = heap_number(row, "time_s", file);
+  r.bodies_in_hopper = static_cast<std::size_t>(heap_number(row, "bodies_in_hopper", file));
+  r.column_width = heap_number(row, "column_width_m", file);
+  r.mean_angle_deg = heap_number(row, "drained_angle_deg", file);
+  for (HeapSide* side : {&r.minus_x, &r.plus_x}) {
+    const bool minus = side == &r.minus_x;
+    side->sign = minus ? -1 : 1;
+    side->angle_deg = heap_number(row, minus ? "minus_x_deg" : "plus_x_deg", file);
+    side->measured = std::isfinite(side->angle_deg);
+    side->wall_height = heap_number(row, minus ? "minus_x_wall_height_m" : "plus_x_wall_height_m", file);
+  }
+  return r;
+}
+
+}  // namespace
+
+nlohmann::json heap_archive_row(const HeapReport& r) {
+  const auto value = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  return {{"time_s", r.time},
+          {"bodies_in_hopper", r.bodies_in_hopper},
+          {"column_width_m", value(r.column_width)},
+          {"minus_x_deg", r.minus_x.measured ? value(r.minus_x.angle_deg) : nlohmann::json(nullptr)},
+          {"plus_x_deg", r.plus_x.measured ? value(r.plus_x.angle_deg) : nlohmann::json(nullptr)},
+          {"drained_angle_deg", value(r.mean_angle_deg)},
+          {"minus_x_wall_height_m", value(r.minus_x.wall_height)},
+          {"plus_x_wall_height_m", value(r.plus_x.wall_height)}};
+}
+
 std::vector<HeapTableEntry> build_heap_table(const std::filesystem::path& results_dir,
                                              const HeapOptions& options,
                                              std::vector<std::filesystem::path>& skipped) {
@@ -308,7 +352,17 @@ std::vector<HeapTableEntry> build_heap_table(const std::filesystem::path& result
       throw InputError(run_dir, "is design " + std::to_string(entry.design) + ", " + entry.row + " like " +
                                     previous->second.string() + "; a table row takes one run");
     }
-    entry.report = analyse_heap(run_dir, info, options);
+    if (is_archived_run(run_dir)) {
+      if (options.column_width || options.wall_clearance) {
+        throw RequestError(run_dir.string() +
+                           ": an archived run keeps its heap row for the default column width and wall "
+                           "clearance only; its frames are not kept to measure again");
+      }
+      entry.archived = true;
+      entry.report = heap_report_from_archive(read_archived_run(read_run_info(run_dir)).heap, run_dir);
+    } else {
+      entry.report = analyse_heap(run_dir, info, options);
+    }
     entries.push_back(std::move(entry));
   }
   if (entries.empty()) {
@@ -340,6 +394,13 @@ std::string heap_table_markdown(const std::vector<HeapTableEntry>& entries) {
       md << "empty";
     }
     md << " |\n";
+  }
+  const auto archived =
+      std::count_if(entries.begin(), entries.end(), [](const HeapTableEntry& e) { return e.archived; });
+  if (archived > 0) {
+    md << "\n"
+       << archived << " of the rows are from archived runs: measured from their last frame, with the "
+       << "default column width and wall clearance, when they were archived.\n";
   }
   return md.str();
 }

@@ -25,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "polydem_post/run_collection.hpp"
 #include "polydem_post/zone_frame.hpp"
 #include "polydem_post/zone_run_info.hpp"
@@ -40,15 +42,15 @@ struct HeapOptions {
 
 // One side of the orifice: the rows of columns from the orifice edge out to the side wall.
 struct HeapSide {
-  int sign = 1;                   // -1: the -x side, +1: the +x side
-  std::vector<double> distance;   // m, |x| of the row's centre from the centre line, ascending
-  std::vector<double> height;     // m above the orifice plane, the median surface of the row
-  std::vector<bool> fitted;       // the rows the angle is fitted over
-  bool measured = false;          // at least three rows fitted
-  std::string reason;             // why not measured
-  double angle_deg = 0.0;         // atan(slope), from the horizontal; NaN unless measured
-  double r2 = 0.0;                // of the fit; NaN unless measured
-  double wall_height = 0.0;       // m, the row against the side wall
+  int sign = 1;                  // -1: the -x side, +1: the +x side
+  std::vector<double> distance;  // m, |x| of the row's centre from the centre line, ascending
+  std::vector<double> height;    // m above the orifice plane, the median surface of the row
+  std::vector<bool> fitted;      // the rows the angle is fitted over
+  bool measured = false;         // at least three rows fitted
+  std::string reason;            // why not measured
+  double angle_deg = 0.0;        // atan(slope), from the horizontal; NaN unless measured
+  double r2 = 0.0;               // of the fit; NaN unless measured
+  double wall_height = 0.0;      // m, the row against the side wall
 };
 
 struct HeapReport {
@@ -98,17 +100,25 @@ struct HeapTableEntry {
   std::filesystem::path run_dir;
   int design = 0;
   std::string row;  // shape, with " #1" for approach #1
+  // For an archived run (archived_run.hpp) only what the table shows: time, bodies in the hopper,
+  // column width, and per side whether it was measured, its angle and its wall height.
   HeapReport report;
+  bool archived = false;
 };
 
 // Throws InputError when RESULTS_DIR is not a directory or holds no flat-bottom run, when a run is not
-// finished or is corrupt, or when two runs claim the same design and row. Runs of sloped designs are
-// left out (named in `skipped`).
-std::vector<HeapTableEntry> build_heap_table(const std::filesystem::path& results_dir, const HeapOptions& options,
+// finished or is corrupt, when two runs claim the same design and row, or when an archived run has no
+// heap row; RequestError when options other than the defaults meet an archived run (its frames are
+// gone). Runs of sloped designs are left out (named in `skipped`).
+std::vector<HeapTableEntry> build_heap_table(const std::filesystem::path& results_dir,
+                                             const HeapOptions& options,
                                              std::vector<std::filesystem::path>& skipped);
 std::string heap_table_markdown(const std::vector<HeapTableEntry>& entries);
 // run,design,shape,time_s,bodies_in_hopper,column_width_m,minus_x_deg,plus_x_deg,drained_angle_deg,
 // minus_x_wall_height_m,plus_x_wall_height_m; an unmeasured angle is empty.
 std::string heap_table_csv(const std::vector<HeapTableEntry>& entries);
+
+// A run's heap row for its archive.json: the CSV's columns, measured with the default options.
+nlohmann::json heap_archive_row(const HeapReport& report);
 
 }  // namespace polydem

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "polydem/output_contract.hpp"
+#include "polydem_post/archived_run.hpp"
 #include "polydem_post/errors.hpp"
 #include "polydem_post/hopper_mass.hpp"
 #include "polydem_post/mass_csv.hpp"
@@ -50,9 +51,20 @@ std::optional<RunResult> analyse_run(const StudyRun& run, const TableOptions& op
   HopperSeries series;
   MassCsv csv;
   try {
-    csv = read_mass_csv(run.dir / contract::kMassCsvName);
-    series = read_hopper_series(run.dir);
-    result.check = check_against_mass_csv(series, csv, options.tolerance);
+    if (is_archived_run(run.dir)) {
+      // Kept without frames and mass.csv (archived_run.hpp): the series they gave, and their check as
+      // it was made then.
+      ArchivedRun archived = read_archived_run(info);
+      series = std::move(archived.series);
+      csv = series_as_mass_record(series);
+      result.check = archived.check;
+      result.check.tolerance = options.tolerance;  // the recorded max |dm| against today's bound
+      result.archived = true;
+    } else {
+      csv = read_mass_csv(run.dir / contract::kMassCsvName);
+      series = read_hopper_series(run.dir);
+      result.check = check_against_mass_csv(series, csv, options.tolerance);
+    }
   } catch (const InputError& error) {
     problems.push_back(who + ": " + error.what());
     return std::nullopt;
@@ -332,6 +344,15 @@ std::string tables_markdown(const StudyTables& tables, const TableOptions& optio
     }
   }
   md << steadiness_markdown(tables, options);
+  std::size_t archived = 0;
+  for (const RunResult& r : tables.runs) archived += r.archived ? 1 : 0;
+  if (archived > 0) {
+    md << archived << " of the " << tables.runs.size()
+       << " runs are archived (kept without frames and mass.csv): their numbers come from the mass in "
+          "the hopper at every frame, kept in hopper_mass.csv, the steadiness from the same series "
+          "(its bin edges are frame times), and their frames were checked against mass.csv when they "
+          "were archived.\n";
+  }
   return md.str();
 }
 

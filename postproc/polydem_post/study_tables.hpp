@@ -10,7 +10,9 @@
 // for every other shape there (5.4), and over "the first few seconds" in designs 3 and 4 (5.3), for
 // which we take 2 s as well. Each rate comes with the fit's r^2 beside it.
 //
-// Every number comes from the frames; each run's frames are checked against its mass.csv. What cannot be
+// Every number comes from the frames; each run's frames are checked against its mass.csv. An archived run
+// (archived_run.hpp) gives the frames' series from its hopper_mass.csv and the check made when it was
+// archived. What cannot be
 // answered is collected, per run, rather than stopping at the first: a run still running, failed or
 // stopped before the Table 4 time, a window past the end of a run's frames, a design without its sphere
 // run, runs made by different binaries (input problems), and frames that disagree with mass.csv.
@@ -48,8 +50,9 @@ struct RunResult {
   double residual_mass = 0.0;        // kg
   std::optional<TimeWindow> window;  // the rate window, when the frames cover it
   std::optional<LineFit> fit;        // of the frame mass over the window
-  MassCsvCheck check;
-  std::optional<Steadiness> steadiness;  // from mass.csv over the rate window, when it can be had
+  MassCsvCheck check;                // made now, or (archived) when the run was archived
+  bool archived = false;             // read from an archive (archived_run.hpp), not from frames and mass.csv
+  std::optional<Steadiness> steadiness;  // from mass.csv (archived: the frame series) over the rate window
   std::string steadiness_problem;        // why not, when there is a rate window but no steadiness
 
   double residual_percent() const { return 100.0 * residual_mass / initial_mass; }

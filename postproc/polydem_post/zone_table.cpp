@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 
+#include "polydem_post/archived_run.hpp"
 #include "polydem_post/errors.hpp"
 #include "polydem_post/number_text.hpp"
 #include "polydem_post/study_results.hpp"
@@ -53,6 +55,107 @@ std::string short_verdict(FlowVerdict verdict) {
 
 }  // namespace
 
+namespace {
+
+nlohmann::json optional_number(const std::optional<double>& value) {
+  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+}
+
+nlohmann::json options_json(const ZoneOptions& o) {
+  return {{"window_start_s", optional_number(o.window_start)},
+          {"window_length_s", o.window_length},
+          {"cell_size_m", optional_number(o.cell_size)},
+          {"wall_band_m", optional_number(o.wall_band)},
+          {"min_occupancy", o.min_occupancy},
+          {"threshold", o.mass_flow_threshold},
+          {"stagnant_fraction", o.stagnant_fraction},
+          {"no_flow_speed_m_s", o.no_flow_speed},
+          {"min_bodies", o.min_bodies}};
+}
+
+// A number of the archived row; NaN where the table leaves the cell empty (null).
+double row_number(const nlohmann::json& row, const char* key, const std::filesystem::path& file) {
+  if (!row.contains(key)) throw InputError(file, std::string("zones.") + key + " is missing");
+  const nlohmann::json& v = row.at(key);
+  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
+  if (!v.is_number()) throw InputError(file, std::string("zones.") + key + " is not a number");
+  return v.get<double>();
+}
+
+FlowVerdict verdict_named(const std::string& name, const std::filesystem::path& file) {
+  for (FlowVerdict v : {FlowVerdict::kMassFlow, FlowVerdict::kCoreFlow, FlowVerdict::kNoFlow,
+                        FlowVerdict::kNotEnoughBodies}) {
+    if (verdict_name(v) == name) return v;
+  }
+  throw InputError(file, "zones.verdict '" + name + "' is not a verdict");
+}
+
+// The archived run's row, if it answers these options; else the entry says why not.
+void take_archived_row(const nlohmann::json& row, const ZoneOptions& options,
+                       const std::filesystem::path& run_dir, ZoneTableEntry& entry) {
+  const std::filesystem::path file = run_dir / kArchiveJsonName;
+  if (row.is_null()) {
+    entry.unanswered = "archived without a zones row, and its frames are not kept";
+    return;
+  }
+  if (!row.is_object() || !row.contains("options") || row.at("options") != options_json(options)) {
+    entry.unanswered =
+        "archived with other zone options (" +
+        (row.is_object() && row.contains("options") ? row.at("options").dump() : std::string("none")) +
+        "), and its frames are not kept";
+    return;
+  }
+  if (row.contains("unanswered")) {
+    entry.unanswered = row.at("unanswered").is_string() ? row.at("unanswered").get<std::string>() : "?";
+    return;
+  }
+  if (!row.contains("verdict") || !row.at("verdict").is_string())
+    throw InputError(file, "zones.verdict is missing");
+  ZoneReport r;
+  r.run_dir = run_dir;
+  r.options = options;
+  r.verdict = verdict_named(row.at("verdict").get<std::string>(), file);
+  r.reason = row.value("reason", std::string());
+  r.index = row_number(row, "index", file);
+  r.stagnant_fraction = row_number(row, "stagnant_fraction", file);
+  r.core_height = row_number(row, "core_height_m", file);
+  r.bed_height = row_number(row, "bed_height_m", file);
+  r.orifice_velocity = row_number(row, "orifice_velocity_m_s", file);
+  r.mean_bodies_in_hopper = row_number(row, "bodies_in_hopper", file);
+  const double start = row_number(row, "window_start_s", file), end = row_number(row, "window_end_s", file);
+  r.window = TimeWindow{start, end - start};
+  r.cell_size = row_number(row, "cell_size_m", file);
+  entry.frames = static_cast<std::size_t>(row_number(row, "frames", file));
+  entry.report = std::move(r);
+}
+
+}  // namespace
+
+nlohmann::json zone_archive_row(const std::optional<ZoneReport>& report, const std::string& unanswered,
+                                const ZoneOptions& options) {
+  nlohmann::json row;
+  row["options"] = options_json(options);
+  if (!report) {
+    row["unanswered"] = unanswered;
+    return row;
+  }
+  const ZoneReport& r = *report;
+  const auto value = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  row["verdict"] = std::string(verdict_name(r.verdict));
+  row["index"] = value(r.index);
+  row["stagnant_fraction"] = value(r.stagnant_fraction);
+  row["core_height_m"] = value(r.core_height);
+  row["bed_height_m"] = value(r.bed_height);
+  row["orifice_velocity_m_s"] = value(r.orifice_velocity);
+  row["bodies_in_hopper"] = value(r.mean_bodies_in_hopper);
+  row["window_start_s"] = value(r.window.start);
+  row["window_end_s"] = value(r.window.end());
+  row["frames"] = r.frame_times.size();
+  row["cell_size_m"] = value(r.cell_size);
+  row["reason"] = r.reason;
+  return row;
+}
+
 ZoneTable build_zone_table(const std::filesystem::path& results_dir, const ZoneOptions& options) {
   const std::vector<std::filesystem::path> run_dirs = run_directories(results_dir);
   if (run_dirs.empty())
@@ -74,10 +177,16 @@ ZoneTable build_zone_table(const std::filesystem::path& results_dir, const ZoneO
       throw InputError(run_dir, "is design " + std::to_string(entry.design) + ", " + entry.row + " like " +
                                     previous->second.string() + "; a table cell takes one run");
     }
-    try {
-      entry.report = analyse_zones(run_dir, info, options);
-    } catch (const RequestError& error) {
-      entry.unanswered = error.what();
+    if (is_archived_run(run_dir)) {
+      entry.archived = true;
+      take_archived_row(read_archived_run(read_run_info(run_dir)).zones, options, run_dir, entry);
+    } else {
+      try {
+        entry.report = analyse_zones(run_dir, info, options);
+        entry.frames = entry.report->frame_times.size();
+      } catch (const RequestError& error) {
+        entry.unanswered = error.what();
+      }
     }
     table.entries.push_back(std::move(entry));
   }
@@ -141,6 +250,13 @@ std::string zone_table_markdown(const ZoneTable& table) {
      << significant_text(100.0 * o.stagnant_fraction, 3) << " % of the orifice velocity). Window: "
      << (o.window_start ? shortest_text(*o.window_start) + " s" : std::string("orifice fully open + 0.5 s"))
      << " for " << shortest_text(o.window_length) << " s.\n";
+  std::size_t archived = 0;
+  for (const ZoneTableEntry& e : table.entries) archived += e.archived && e.report ? 1 : 0;
+  if (archived > 0) {
+    md << "\n"
+       << archived << " of the cells are from archived runs: measured from their frames, with these "
+       << "options, when they were archived.\n";
+  }
   for (std::size_t n = 0; n < notes.size(); ++n) md << "\n[" << n + 1 << "] " << notes[n] << '\n';
   return md.str();
 }
@@ -159,7 +275,7 @@ std::string zone_table_csv(const ZoneTable& table) {
     csv << verdict_name(r.verdict) << ',' << number(r.index) << ',' << number(r.stagnant_fraction) << ','
         << number(r.core_height) << ',' << number(r.bed_height) << ',' << number(r.orifice_velocity) << ','
         << number(r.mean_bodies_in_hopper) << ',' << number(r.window.start) << ',' << number(r.window.end())
-        << ',' << r.frame_times.size() << ',' << number(r.cell_size) << ',' << csv_field(r.reason) << '\n';
+        << ',' << e.frames << ',' << number(r.cell_size) << ',' << csv_field(r.reason) << '\n';
   }
   return csv.str();
 }

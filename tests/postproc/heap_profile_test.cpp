@@ -17,6 +17,7 @@
 
 #include <sys/wait.h>
 
+#include "polydem_post/archived_run.hpp"
 #include "polydem_post/errors.hpp"
 #include "polydem_post/heap_profile.hpp"
 #include "polydem_post/zone_run_info.hpp"
@@ -381,6 +382,45 @@ TEST_F(HeapRunDir, TheTableTakesFlatRunsAndLeavesOutSlopedOnes) {
       "run,design,shape,time_s,bodies_in_hopper,column_width_m,minus_x_deg,plus_x_deg,drained_angle_deg,"
       "minus_x_wall_height_m,plus_x_wall_height_m");
   EXPECT_NE(csv.find("d1-cls1,1,cls1,0.05,"), std::string::npos) << csv;
+}
+
+// An archived run (archived_run.hpp) gives the heap table the row its last frame gave, and refuses
+// options it was not measured with.
+TEST_F(HeapRunDir, AnArchivedRunGivesTheTableTheRowItsFramesGave) {
+  const fs::path live = dir_ / "live" / "d1-cls1", kept = dir_ / "kept" / "d1-cls1";
+  fs::create_directories(live);
+  fs::create_directories(kept);
+  test::write_disk_frames(live, 2, bodies(wedge(30.0, 50.0)), 0.2);
+  test::write_disk_run_json(live, {});
+  std::vector<fs::path> skipped;
+  const auto from_frames = build_heap_table(dir_ / "live", {}, skipped);
+  ASSERT_EQ(from_frames.size(), 1u);
+
+  fs::copy_file(live / "run.json", kept / "run.json");
+  write_text(kept / kHopperMassCsvName, "time_s,mass_in_hopper_kg,bodies_in_hopper\n0,1,16\n");
+  nlohmann::json archive = {{"archive_version", 1},
+                            {"check",
+                             {{"frames", 1},
+                              {"tolerance_kg", 1e-9},
+                              {"max_abs_dm_kg", 0.0},
+                              {"unmatched_frames", 0},
+                              {"body_count_mismatches", 0}}},
+                            {"heap", heap_archive_row(from_frames[0].report)}};
+  write_text(kept / kArchiveJsonName, archive.dump(2));
+  const auto from_archive = build_heap_table(dir_ / "kept", {}, skipped);
+  ASSERT_EQ(from_archive.size(), 1u);
+  EXPECT_TRUE(from_archive[0].archived);
+  EXPECT_EQ(heap_table_csv(from_archive), heap_table_csv(from_frames));
+  const std::string md = heap_table_markdown(from_archive);
+  EXPECT_EQ(md.rfind(heap_table_markdown(from_frames), 0), 0u) << md;
+  EXPECT_NE(md.find("1 of the rows are from archived runs"), std::string::npos) << md;
+
+  HeapOptions wider;
+  wider.column_width = 0.05;
+  EXPECT_THROW(build_heap_table(dir_ / "kept", wider, skipped), RequestError);
+  archive.erase("heap");
+  write_text(kept / kArchiveJsonName, archive.dump(2));
+  EXPECT_THROW(build_heap_table(dir_ / "kept", {}, skipped), InputError);
 }
 
 // The command as a user runs it: the profile table, the result line last, the CSV; a time that is not a

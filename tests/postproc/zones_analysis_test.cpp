@@ -16,9 +16,11 @@
 #include <utility>
 #include <vector>
 
+#include "polydem_post/archived_run.hpp"
 #include "polydem_post/errors.hpp"
 #include "polydem_post/zone_analysis.hpp"
 #include "polydem_post/zone_run_info.hpp"
+#include "polydem_post/zone_table.hpp"
 #include "synthetic_run.hpp"
 #include "zone_run_writer.hpp"
 
@@ -330,6 +332,52 @@ TEST_F(ZonesRunDir, DefaultWindowAndClustersCountedOnce) {
   EXPECT_NE(zones_result_line(r).find("zones result: core flow (index 0 < 0.3), stagnant 62.5 % of the bed"),
             std::string::npos)
       << zones_result_line(r);
+}
+
+// An archived run (archived_run.hpp) has no frames; its archive.json holds the row its frames gave, and
+// the table shows that row, for the options it was measured with and no others.
+TEST_F(ZonesRunDir, AnArchivedRunGivesTheTableTheRowItsFramesGave) {
+  const auto core = [](const Vec& p) { return std::abs(p[0]) < 0.075 ? down(0.5) : Vec{0.0, 0.0, 0.0}; };
+  const fs::path live = dir_ / "live" / "d1-cls1", kept = dir_ / "kept" / "d1-cls1";
+  fs::create_directories(live);
+  fs::create_directories(kept);
+  test::write_disk_frames(live, 41, bed(core, 1), gate_open_end_);
+  test::write_disk_run_json(live, {});
+  const ZoneTable from_frames = build_zone_table(dir_ / "live", options());
+  ASSERT_EQ(from_frames.entries.size(), 1u);
+  ASSERT_TRUE(from_frames.entries[0].report);
+
+  fs::copy_file(live / "run.json", kept / "run.json");
+  write_text(kept / kHopperMassCsvName, "time_s,mass_in_hopper_kg,bodies_in_hopper\n0,1,16\n");
+  nlohmann::json archive = {{"archive_version", 1},
+                            {"check",
+                             {{"frames", 1},
+                              {"tolerance_kg", 1e-9},
+                              {"max_abs_dm_kg", 0.0},
+                              {"unmatched_frames", 0},
+                              {"body_count_mismatches", 0}}},
+                            {"zones", zone_archive_row(from_frames.entries[0].report, "", options())}};
+  write_text(kept / kArchiveJsonName, archive.dump(2));
+  const ZoneTable from_archive = build_zone_table(dir_ / "kept", options());
+  ASSERT_EQ(from_archive.entries.size(), 1u);
+  EXPECT_TRUE(from_archive.entries[0].archived);
+  EXPECT_EQ(zone_table_csv(from_archive), zone_table_csv(from_frames));
+  const std::string md = zone_table_markdown(from_archive);
+  EXPECT_NE(md.find("1 of the cells are from archived runs"), std::string::npos) << md;
+  EXPECT_EQ(md.substr(0, md.find("\n1 of the cells")),
+            zone_table_markdown(from_frames).substr(0, md.find("\n1 of the cells")));
+
+  ZoneOptions other = options();
+  other.mass_flow_threshold = 0.5;
+  const ZoneTable asked_otherwise = build_zone_table(dir_ / "kept", other);
+  EXPECT_FALSE(asked_otherwise.entries[0].report);
+  EXPECT_NE(asked_otherwise.entries[0].unanswered.find("archived with other zone options"), std::string::npos)
+      << asked_otherwise.entries[0].unanswered;
+
+  archive.erase("zones");
+  write_text(kept / kArchiveJsonName, archive.dump(2));
+  const ZoneTable without_row = build_zone_table(dir_ / "kept", options());
+  EXPECT_NE(without_row.entries[0].unanswered.find("archived without a zones row"), std::string::npos);
 }
 
 TEST_F(ZonesRunDir, AWindowOverAnEmptiedHopperHasNotEnoughBodies) {

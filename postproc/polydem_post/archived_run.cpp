@@ -1,0 +1,211 @@
+#include "polydem_post/archived_run.hpp"
+
+#include <array>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <string_view>
+
+#include "polydem/output_contract.hpp"
+#include "polydem_post/errors.hpp"
+#include "polydem_post/number_text.hpp"
+#include "polydem_post/text_file.hpp"
+
+namespace polydem {
+
+namespace {
+
+constexpr std::string_view kSeriesHeader = "time_s,mass_in_hopper_kg,bodies_in_hopper";
+
+HopperSeries read_series_csv(const std::filesystem::path& file) {
+  if (!std::filesystem::is_regular_file(file)) throw InputError(file, "missing");
+  std::ifstream stream(file);
+  if (!stream) throw InputError(file, "cannot be opened");
+  HopperSeries series;
+  std::string line;
+  std::size_t line_number = 0;
+  bool header_seen = false;
+  while (std::getline(stream, line)) {
+    ++line_number;
+    const std::string_view text = trim_blanks(line);
+    if (text.empty()) continue;
+    if (!header_seen) {
+      if (text != kSeriesHeader) {
+        throw InputError(
+            file, line_number,
+            "header is '" + std::string(text) + "', expected '" + std::string(kSeriesHeader) + "'");
+      }
+      header_seen = true;
+      continue;
+    }
+    std::array<std::string_view, 3> fields{};
+    std::size_t count = 0;
+    std::string_view rest = text;
+    while (true) {
+      const auto comma = rest.find(',');
+      if (count < fields.size()) fields[count] = rest.substr(0, comma);
+      ++count;
+      if (comma == std::string_view::npos) break;
+      rest.remove_prefix(comma + 1);
+    }
+    if (count != fields.size()) {
+      throw InputError(file, line_number,
+                       "expected 3 comma-separated fields, found " + std::to_string(count));
+    }
+    const auto time = parse_double(fields[0]);
+    const auto mass = parse_double(fields[1]);
+    const auto bodies = parse_int64(fields[2]);
+    if (!time || !std::isfinite(*time) || *time < 0.0)
+      throw InputError(file, line_number,
+                       "time_s '" + std::string(trim_blanks(fields[0])) + "' is not a time");
+    if (!mass || !std::isfinite(*mass) || *mass < 0.0)
+      throw InputError(file, line_number,
+                       "mass_in_hopper_kg '" + std::string(trim_blanks(fields[1])) + "' is not a mass");
+    if (!bodies || *bodies < 0)
+      throw InputError(file, line_number,
+                       "bodies_in_hopper '" + std::string(trim_blanks(fields[2])) + "' is not a count");
+    if (!series.time.empty() && !(*time > series.time.back())) {
+      throw InputError(file, line_number,
+                       "time " + shortest_text(*time) + " s does not follow " +
+                           shortest_text(series.time.back()) + " s: the frames rise in time");
+    }
+    series.time.push_back(*time);
+    series.mass_in_hopper.push_back(*mass);
+    series.bodies_in_hopper.push_back(*bodies);
+  }
+  if (!header_seen || series.time.empty()) throw InputError(file, "holds no frame rows");
+  return series;
+}
+
+double json_number(const nlohmann::json& j, const char* key, const std::filesystem::path& file) {
+  if (!j.contains(key) || !j.at(key).is_number())
+    throw InputError(file, std::string("'") + key + "' is missing or not a number");
+  return j.at(key).get<double>();
+}
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return text;
+}
+
+}  // namespace
+
+bool is_archived_run(const std::filesystem::path& run_dir) {
+  return std::filesystem::is_regular_file(run_dir / kArchiveJsonName) &&
+         !std::filesystem::exists(run_dir / contract::kPvdName);
+}
+
+ArchivedRun read_archived_run(const RunInfo& info) {
+  const std::filesystem::path dir = info.file.parent_path();
+  const std::filesystem::path json_file = dir / kArchiveJsonName;
+  ArchivedRun run;
+  run.series = read_series_csv(dir / kHopperMassCsvName);
+  run.series.run_dir = dir;
+  run.series.initial_mass = info.initial_mass;
+  run.series.gate_open_end_time = info.gate_open_end;
+
+  std::ifstream stream(json_file);
+  if (!stream) throw InputError(json_file, "missing or cannot be opened");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(stream);
+  } catch (const nlohmann::json::exception& error) {
+    throw InputError(json_file, std::string("not JSON: ") + error.what());
+  }
+  if (!j.is_object() || !j.contains("archive_version") || !j.at("archive_version").is_number_integer() ||
+      j.at("archive_version").get<int>() != kArchiveVersion) {
+    throw InputError(json_file, "archive_version is not " + std::to_string(kArchiveVersion));
+  }
+  if (!j.contains("check") || !j.at("check").is_object()) throw InputError(json_file, "'check' is missing");
+  const nlohmann::json& c = j.at("check");
+  run.check.tolerance = json_number(c, "tolerance_kg", json_file);
+  run.check.max_abs_dm = json_number(c, "max_abs_dm_kg", json_file);
+  // Absent in archives made from a tables run's runs.csv, which does not record it.
+  run.check.time_of_max_abs_dm = c.contains("time_of_max_abs_dm_s")
+                                     ? json_number(c, "time_of_max_abs_dm_s", json_file)
+                                     : std::numeric_limits<double>::quiet_NaN();
+  run.check.unmatched_frames = static_cast<std::size_t>(json_number(c, "unmatched_frames", json_file));
+  run.check.body_count_mismatches =
+      static_cast<std::size_t>(json_number(c, "body_count_mismatches", json_file));
+  const double frames = json_number(c, "frames", json_file);
+  if (frames != static_cast<double>(run.series.time.size())) {
+    throw InputError(json_file, "check.frames is " + shortest_text(frames) + " but " +
+                                    std::string(kHopperMassCsvName) + " has " +
+                                    std::to_string(run.series.time.size()) + " rows");
+  }
+  run.zones = j.value("zones", nlohmann::json());
+  run.heap = j.value("heap", nlohmann::json());
+  return run;
+}
+
+MassCsv series_as_mass_record(const HopperSeries& series) {
+  MassCsv csv;
+  csv.file = series.run_dir / kHopperMassCsvName;
+  csv.time = series.time;
+  csv.mass_in_hopper = series.mass_in_hopper;
+  csv.bodies_in_hopper = series.bodies_in_hopper;
+  return csv;
+}
+
+HopperSeries read_run_series(const std::filesystem::path& run_dir, const RunInfo& info) {
+  if (is_archived_run(run_dir)) return read_archived_run(info).series;
+  return read_hopper_series(run_dir);
+}
+
+MassCsvCheck archive_run(const std::filesystem::path& run_dir, const std::filesystem::path& out_dir,
+                         double tolerance, const nlohmann::json& zones, const nlohmann::json& heap) {
+  const RunInfo info = read_run_info(run_dir);
+  if (!info.finished()) {
+    throw InputError(info.file, "says status '" + info.status + "': only a finished run is archived");
+  }
+  if (std::filesystem::exists(out_dir / contract::kRunJsonName)) {
+    throw RequestError((out_dir / contract::kRunJsonName).string() +
+                       " exists: the archive directory already holds a run");
+  }
+  const MassCsv csv = read_mass_csv(run_dir / contract::kMassCsvName);
+  const HopperSeries series = read_hopper_series(run_dir);
+  const MassCsvCheck check = check_against_mass_csv(series, csv, tolerance);
+  if (!check.agrees()) {
+    throw RequestError(run_dir.string() +
+                       ": frames and mass.csv disagree (max |dm| = " + significant_text(check.max_abs_dm, 3) +
+                       " kg at t = " + significant_text(check.time_of_max_abs_dm, 6) + " s, " +
+                       std::to_string(check.unmatched_frames) + " frames without a row, " +
+                       std::to_string(check.body_count_mismatches) +
+                       " with another body count); not archived");
+  }
+  std::filesystem::create_directories(out_dir);
+  nlohmann::json j;
+  j["archive_version"] = kArchiveVersion;
+  j["what"] =
+      "a finished run kept without its frames and mass.csv (postproc/polydem_post/archived_run.hpp): "
+      "hopper_mass.csv is the mass in the hopper at every frame; check, zones and heap were measured from "
+      "the "
+      "frames when the run was archived";
+  j["archived_at_utc"] = utc_now();
+  j["source"] = std::filesystem::absolute(run_dir).lexically_normal().string();
+  j["check"] = {{"frames", series.time.size()},
+                {"tolerance_kg", tolerance},
+                {"max_abs_dm_kg", check.max_abs_dm},
+                {"time_of_max_abs_dm_s", check.time_of_max_abs_dm},
+                {"unmatched_frames", check.unmatched_frames},
+                {"body_count_mismatches", check.body_count_mismatches}};
+  if (!zones.is_null()) j["zones"] = zones;
+  if (!heap.is_null()) j["heap"] = heap;
+  // run.json last: a directory with run.json is a run, so it appears only when the rest is whole.
+  write_hopper_series_csv(series, out_dir / kHopperMassCsvName);
+  write_text_file(out_dir / kArchiveJsonName, j.dump(2) + "\n");
+  std::ifstream source(info.file, std::ios::binary);
+  std::ostringstream text;
+  text << source.rdbuf();
+  write_text_file(out_dir / contract::kRunJsonName, text.str());
+  return check;
+}
+
+}  // namespace polydem
