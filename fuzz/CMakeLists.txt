@@ -6,7 +6,7 @@
 # Solver targets link only polydem and postproc targets only polydem_post: both libraries define a
 # polydem::InputError of their own, so no executable may link both.
 set(POLYDEM_FUZZ_SOLVER_TARGETS scene_file scene_override obj_mesh stl_mesh cluster_file checkpoint_file)
-set(POLYDEM_FUZZ_POST_TARGETS particle_frame mass_csv run_collection)
+set(POLYDEM_FUZZ_POST_TARGETS particle_frame mass_csv run_collection archived_run)
 
 if(NOT POLYDEM_FUZZ AND NOT POLYDEM_BUILD_TESTS)
   return()
