@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <system_error>
 
 #include "polydem/output_contract.hpp"
 #include "polydem_post/errors.hpp"
@@ -86,6 +87,14 @@ double json_number(const nlohmann::json& j, const char* key, const std::filesyst
   return j.at(key).get<double>();
 }
 
+// A count: a whole number from 0 to 2^53 (what a double holds exactly), else an error naming the key.
+std::size_t json_count(const nlohmann::json& j, const char* key, const std::filesystem::path& file) {
+  const double value = json_number(j, key, file);
+  if (!(value >= 0.0 && value <= 9007199254740992.0) || value != std::floor(value))
+    throw InputError(file, std::string("'") + key + "' is not a count");
+  return static_cast<std::size_t>(value);
+}
+
 std::string utc_now() {
   const std::time_t now = std::time(nullptr);
   std::tm tm{};
@@ -131,12 +140,11 @@ ArchivedRun read_archived_run(const RunInfo& info) {
   run.check.time_of_max_abs_dm = c.contains("time_of_max_abs_dm_s")
                                      ? json_number(c, "time_of_max_abs_dm_s", json_file)
                                      : std::numeric_limits<double>::quiet_NaN();
-  run.check.unmatched_frames = static_cast<std::size_t>(json_number(c, "unmatched_frames", json_file));
-  run.check.body_count_mismatches =
-      static_cast<std::size_t>(json_number(c, "body_count_mismatches", json_file));
-  const double frames = json_number(c, "frames", json_file);
-  if (frames != static_cast<double>(run.series.time.size())) {
-    throw InputError(json_file, "check.frames is " + shortest_text(frames) + " but " +
+  run.check.unmatched_frames = json_count(c, "unmatched_frames", json_file);
+  run.check.body_count_mismatches = json_count(c, "body_count_mismatches", json_file);
+  const std::size_t frames = json_count(c, "frames", json_file);
+  if (frames != run.series.time.size()) {
+    throw InputError(json_file, "check.frames is " + std::to_string(frames) + " but " +
                                     std::string(kHopperMassCsvName) + " has " +
                                     std::to_string(run.series.time.size()) + " rows");
   }
@@ -180,14 +188,16 @@ MassCsvCheck archive_run(const std::filesystem::path& run_dir, const std::filesy
                        std::to_string(check.body_count_mismatches) +
                        " with another body count); not archived");
   }
-  std::filesystem::create_directories(out_dir);
+  std::error_code made;
+  std::filesystem::create_directories(out_dir, made);
+  if (made || !std::filesystem::is_directory(out_dir))
+    throw RequestError(out_dir.string() + ": cannot be made a directory" +
+                       (made ? " (" + made.message() + ")" : ""));
   nlohmann::json j;
   j["archive_version"] = kArchiveVersion;
-  j["what"] =
-      "a finished run kept without its frames and mass.csv (postproc/polydem_post/archived_run.hpp): "
-      "hopper_mass.csv is the mass in the hopper at every frame; check, zones and heap were measured from "
-      "the "
-      "frames when the run was archived";
+  j["what"] = std::string("a finished run kept without its frames and mass.csv (") +
+              "postproc/polydem_post/archived_run.hpp): hopper_mass.csv is the mass in the hopper at every " +
+              "frame; check, zones and heap were measured from the frames when the run was archived";
   j["archived_at_utc"] = utc_now();
   j["source"] = std::filesystem::absolute(run_dir).lexically_normal().string();
   j["check"] = {{"frames", series.time.size()},

@@ -304,7 +304,10 @@ HeapReport heap_report_from_archive(const nlohmann::json& row, const std::filesy
   HeapReport r;
   r.run_dir = run_dir;
   r.time = heap_number(row, "time_s", file);
-  r.bodies_in_hopper = static_cast<std::size_t>(heap_number(row, "bodies_in_hopper", file));
+  const double bodies = heap_number(row, "bodies_in_hopper", file);
+  if (!(bodies >= 0.0 && bodies <= 1e12) || bodies != std::floor(bodies))
+    throw InputError(file, "heap.bodies_in_hopper is not a count");
+  r.bodies_in_hopper = static_cast<std::size_t>(bodies);
   r.column_width = heap_number(row, "column_width_m", file);
   r.mean_angle_deg = heap_number(row, "drained_angle_deg", file);
   for (HeapSide* side : {&r.minus_x, &r.plus_x}) {

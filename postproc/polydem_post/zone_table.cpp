@@ -125,7 +125,10 @@ void take_archived_row(const nlohmann::json& row, const ZoneOptions& options,
   const double start = row_number(row, "window_start_s", file), end = row_number(row, "window_end_s", file);
   r.window = TimeWindow{start, end - start};
   r.cell_size = row_number(row, "cell_size_m", file);
-  entry.frames = static_cast<std::size_t>(row_number(row, "frames", file));
+  const double frames = row_number(row, "frames", file);
+  if (!(frames >= 0.0 && frames <= 1e9) || frames != std::floor(frames))
+    throw InputError(file, "zones.frames is not a count");
+  entry.frames = static_cast<std::size_t>(frames);
   entry.report = std::move(r);
 }
 

@@ -171,6 +171,14 @@ TEST(ArchivedRun, ADamagedArchiveIsAnErrorNamingItsFile) {
   write_text(json, j.dump());
   expect_error(json.string(), "check.frames is 7");
   j = nlohmann::json::parse(good_json);
+  j["check"]["unmatched_frames"] = -1;
+  write_text(json, j.dump());
+  expect_error(json.string(), "'unmatched_frames' is not a count");
+  j = nlohmann::json::parse(good_json);
+  j["check"]["frames"] = 1e300;
+  write_text(json, j.dump());
+  expect_error(json.string(), "'frames' is not a count");
+  j = nlohmann::json::parse(good_json);
   j["check"].erase("max_abs_dm_kg");
   write_text(json, j.dump());
   expect_error(json.string(), "'max_abs_dm_kg' is missing");
