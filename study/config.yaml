@@ -12,6 +12,7 @@ approach1:                         # runs with polyhedra.contact_points = 1, nam
   designs: [1]
   shapes: [ps1, ps2, ps3]
 only: []                           # run names to restrict the matrix to (e.g. [d1-sphere, d3-sphere])
+archive: ""                        # for the archive target: where the runs are archived (a results tree)
 
 # The protocol (paper 4-5): 15 kg, the gate opening from 1.0 to 1.2 s, Table 4 at 20 s. The design files
 # hold the same values; they are passed again so that the quick configuration can change them.

@@ -376,10 +376,10 @@ ExitCode run_archive(const std::vector<std::string>& args) {
       "Keeps a finished run without its frames and mass.csv, for a results tree that is committed or\n"
       "moved: checks the frames against mass.csv (as discharge does) and writes OUT_DIR/run.json (a copy),\n"
       "OUT_DIR/hopper_mass.csv (the mass in the hopper at every frame, written exactly) and\n"
-      "OUT_DIR/archive.json (the check, and the run's zones and heap rows, measured now with the default\n"
-      "options). `tables`, `plot`, `zones --table` and `heap --table` read such a directory as they read\n"
-      "the run, with the same numbers. Refuses an unfinished run, a failed check, and an OUT_DIR that\n"
-      "holds a run.\n"
+      "OUT_DIR/archive.json (the check, the run's zones row measured now with the zone options below, and\n"
+      "for a flat bottom its heap row with the default column width). `tables`, `plot`, `zones --table`\n"
+      "(with the same zone options) and `heap --table` read such a directory as they read the run, with\n"
+      "the same numbers. Refuses an unfinished run, a failed check, and an OUT_DIR that holds a run.\n"
       "See postproc/DESIGN.md (Archived runs).\n"
       "\n"
       "Options");
@@ -387,6 +387,8 @@ ExitCode run_archive(const std::vector<std::string>& args) {
   option("help,h", "show this help");
   option("tolerance", po::value<double>()->default_value(1e-9, "1e-9")->value_name("KG"),
          "largest accepted |frame mass - mass.csv mass|, kg");
+  // The zones row is kept for these options only: give those the zones table will be made with.
+  add_zone_analysis_options(option);
   const po::variables_map vm = parse_command_line("archive", visible, args, {"run-dir", "out-dir"});
   if (vm.count("help") != 0) {
     std::cout << visible
@@ -401,7 +403,7 @@ ExitCode run_archive(const std::vector<std::string>& args) {
   if (!std::filesystem::is_directory(run_dir)) throw InputError(run_dir, "is not a directory");
   // What the zones and heap tables need of the frames, measured now with the tables' defaults.
   const ZoneRunInfo zone_info = read_zone_run_info(run_dir);
-  const ZoneOptions zone_options;
+  const ZoneOptions zone_options = zone_analysis_options(vm);
   nlohmann::json zones;
   try {
     zones = zone_archive_row(analyse_zones(run_dir, zone_info, zone_options), "", zone_options);

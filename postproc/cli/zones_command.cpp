@@ -73,24 +73,7 @@ int run(const std::vector<std::string>& args) {
   option("help,h", "show this help");
   option("table", po::value<std::string>()->value_name("RESULTS_DIR"),
          "the table over a study results tree (one run directory per subdirectory) instead of one run");
-  option("window-start", po::value<double>()->value_name("S"),
-         "start of the time window, s (default: gate_open_end_time from the frames + 0.5 s)");
-  option("window-length", po::value<double>()->default_value(1.0)->value_name("S"),
-         "length of the window, s");
-  option("cell-size", po::value<double>()->value_name("M"),
-         "side of a grid cell, m (default: the median bounding diameter in the run's first frame)");
-  option("wall-band", po::value<double>()->value_name("M"),
-         "width of the wall band and of the centre-line band, m (default: the cell size)");
-  option("min-occupancy", po::value<double>()->default_value(1.0)->value_name("N"),
-         "bodies per frame a cell or band needs to count");
-  option("threshold", po::value<double>()->default_value(0.3)->value_name("X"),
-         "mass-flow index at or above which the verdict is mass flow");
-  option("stagnant-fraction", po::value<double>()->default_value(0.01)->value_name("F"),
-         "a cell is stagnant when its mean speed is below F x the orifice velocity");
-  option("no-flow-speed", po::value<double>()->default_value(0.01)->value_name("M/S"),
-         "an orifice velocity below this is no flow, m/s");
-  option("min-bodies", po::value<double>()->default_value(100.0)->value_name("N"),
-         "mean bodies in the hopper per frame needed for a verdict");
+  add_zone_analysis_options(option);
   option("3d", "also write zone_grid_3d.vti, cubic cells in x, y, z");
   option("out", po::value<std::string>()->value_name("DIR"), "output directory (default RUN_DIR/zones)");
   option("no-frames", "do not write the frame copies with the zone array");
@@ -110,16 +93,7 @@ int run(const std::vector<std::string>& args) {
     return kOk;
   }
 
-  ZoneOptions options;
-  if (vm.count("window-start") != 0) options.window_start = vm["window-start"].as<double>();
-  options.window_length = vm["window-length"].as<double>();
-  if (vm.count("cell-size") != 0) options.cell_size = vm["cell-size"].as<double>();
-  if (vm.count("wall-band") != 0) options.wall_band = vm["wall-band"].as<double>();
-  options.min_occupancy = vm["min-occupancy"].as<double>();
-  options.mass_flow_threshold = vm["threshold"].as<double>();
-  options.stagnant_fraction = vm["stagnant-fraction"].as<double>();
-  options.no_flow_speed = vm["no-flow-speed"].as<double>();
-  options.min_bodies = vm["min-bodies"].as<double>();
+  ZoneOptions options = zone_analysis_options(vm);
   options.grid_3d = vm.count("3d") != 0;
 
   const bool table_mode = vm.count("table") != 0;
@@ -176,6 +150,41 @@ int run(const std::vector<std::string>& args) {
 }
 
 }  // namespace
+
+void add_zone_analysis_options(po::options_description_easy_init option) {
+  option("window-start", po::value<double>()->value_name("S"),
+         "start of the time window, s (default: gate_open_end_time from the frames + 0.5 s)");
+  option("window-length", po::value<double>()->default_value(1.0)->value_name("S"),
+         "length of the window, s");
+  option("cell-size", po::value<double>()->value_name("M"),
+         "side of a grid cell, m (default: the median bounding diameter in the run's first frame)");
+  option("wall-band", po::value<double>()->value_name("M"),
+         "width of the wall band and of the centre-line band, m (default: the cell size)");
+  option("min-occupancy", po::value<double>()->default_value(1.0)->value_name("N"),
+         "bodies per frame a cell or band needs to count");
+  option("threshold", po::value<double>()->default_value(0.3)->value_name("X"),
+         "mass-flow index at or above which the verdict is mass flow");
+  option("stagnant-fraction", po::value<double>()->default_value(0.01)->value_name("F"),
+         "a cell is stagnant when its mean speed is below F x the orifice velocity");
+  option("no-flow-speed", po::value<double>()->default_value(0.01)->value_name("M/S"),
+         "an orifice velocity below this is no flow, m/s");
+  option("min-bodies", po::value<double>()->default_value(100.0)->value_name("N"),
+         "mean bodies in the hopper per frame needed for a verdict");
+}
+
+ZoneOptions zone_analysis_options(const po::variables_map& vm) {
+  ZoneOptions options;
+  if (vm.count("window-start") != 0) options.window_start = vm["window-start"].as<double>();
+  options.window_length = vm["window-length"].as<double>();
+  if (vm.count("cell-size") != 0) options.cell_size = vm["cell-size"].as<double>();
+  if (vm.count("wall-band") != 0) options.wall_band = vm["wall-band"].as<double>();
+  options.min_occupancy = vm["min-occupancy"].as<double>();
+  options.mass_flow_threshold = vm["threshold"].as<double>();
+  options.stagnant_fraction = vm["stagnant-fraction"].as<double>();
+  options.no_flow_speed = vm["no-flow-speed"].as<double>();
+  options.min_bodies = vm["min-bodies"].as<double>();
+  return options;
+}
 
 int run_zones_command(const std::vector<std::string>& args) {
   try {

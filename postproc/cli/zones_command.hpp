@@ -6,7 +6,16 @@
 #include <string>
 #include <vector>
 
+#include <boost/program_options.hpp>
+
+#include "polydem_post/zone_analysis.hpp"
+
 namespace polydem {
+
+// The options of the zone analysis itself (window, grid, criterion), shared by `zones` and by `archive`,
+// which keeps a run's zones row measured with them.
+void add_zone_analysis_options(boost::program_options::options_description_easy_init option);
+ZoneOptions zone_analysis_options(const boost::program_options::variables_map& vm);
 
 // args: the words after "zones". Returns the exit code: 0 a verdict (or --help); 2 bad usage, bad or
 // unfinished input, or a run with not enough bodies for a verdict (the message says which count fell

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The study workflow end to end on a subset of the quick configuration (study/quick.yaml): three small
 # runs (design 1 spheres and CLS2, design 3 spheres) through polydem-solve, polydem-post tables, plot
-# and the zones table.
+# and the zones table, and archived (the archive target) with the same tables over the archives.
 # Then: a second invocation has nothing to do (finished runs are skipped), a changed scene override
 # makes the runs due again (a run from another scene is redone, not mixed in), and a run killed midway
 # (snakemake and the solver at once, as a power cut would) is due again, not taken for finished, and a
@@ -37,6 +37,24 @@ for run in ("d1-sphere", "d1-cls2", "d3-sphere"):
     assert j["stop"]["reason"] in ("end_time", "flow_stopped", "hopper_empty"), (run, j["stop"])
     assert j["scene"]["fill.mass"] == 0.2, (run, j["scene"]["fill.mass"])
 PY
+
+# The runs archived (the archive target): the tables, zones and heap rows made over the archives are
+# those made over the runs' frames.
+snakemake "${common[@]}" "${config[@]}" "archive=$work/kept" -- archive > "$work/archive.log" 2>&1 ||
+  { echo "the archive target failed"; cat "$work/archive.log"; exit 1; }
+[ ! -e "$work/kept/d1-sphere/mass.csv" ] && [ ! -e "$work/kept/d1-sphere/run.pvd" ] ||
+  { echo "an archive holds the frames or mass.csv"; exit 1; }
+quick_option() { python3 -c "import sys, yaml; print(yaml.safe_load(open(sys.argv[1]))[sys.argv[2]])" "$source_dir/study/quick.yaml" "$1"; }
+read -r -a tables_options <<< "$(quick_option tables_options)"
+read -r -a zones_options <<< "$(quick_option zones_options)"
+"$post" tables "$work/kept" --out "$work/kept/tables" "${tables_options[@]}" > /dev/null
+"$post" zones --table "$work/kept" --csv "$work/kept/tables/zones.csv" "${zones_options[@]}" > /dev/null
+"$post" heap --table "$work/kept" --csv "$work/kept/tables/heap.csv" > /dev/null 2>&1
+for f in table4.csv table5.csv table6.csv runs.csv zones.csv heap.csv; do
+  cmp -s "$work/results/tables/$f" "$work/kept/tables/$f" ||
+    { echo "$f over the archives differs from $f over the frames"; diff "$work/results/tables/$f" "$work/kept/tables/$f"; exit 1; }
+done
+grep -q "3 of the 3 runs are archived" "$work/kept/tables/tables.md" || { echo "tables.md does not say the runs are archived"; exit 1; }
 
 snakemake "${common[@]}" "${config[@]}" --dry-run > "$work/again.log" 2>&1
 grep -q "Nothing to be done" "$work/again.log" || { echo "finished runs were not skipped"; cat "$work/again.log"; exit 1; }
