@@ -401,7 +401,8 @@ ExitCode run_archive(const std::vector<std::string>& args) {
   const std::filesystem::path run_dir = vm["run-dir"].as<std::string>();
   const std::filesystem::path out_dir = vm["out-dir"].as<std::string>();
   if (!std::filesystem::is_directory(run_dir)) throw InputError(run_dir, "is not a directory");
-  // What the zones and heap tables need of the frames, measured now with the tables' defaults.
+  // What the zones and heap tables need of the frames, measured now: zones with the options given, the
+  // heap with its defaults (the only ones heap --table accepts for an archived run).
   const ZoneRunInfo zone_info = read_zone_run_info(run_dir);
   const ZoneOptions zone_options = zone_analysis_options(vm);
   nlohmann::json zones;
@@ -429,7 +430,7 @@ constexpr std::array kCommands = {
             run_zones},
     Command{"heap", "drained angle of the bed left in a flat-bottom hopper (or --table over a results tree)",
             run_heap},
-    Command{"archive", "keep a finished run without its frames: what tables and plot need, checked",
+    Command{"archive", "keep a finished run without its frames: what tables, plot, zones and heap need",
             run_archive},
 };
 
