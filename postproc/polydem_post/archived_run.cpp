@@ -43,15 +43,7 @@ HopperSeries read_series_csv(const std::filesystem::path& file) {
       continue;
     }
     std::array<std::string_view, 3> fields{};
-    std::size_t count = 0;
-    std::string_view rest = text;
-    while (true) {
-      const auto comma = rest.find(',');
-      if (count < fields.size()) fields[count] = rest.substr(0, comma);
-      ++count;
-      if (comma == std::string_view::npos) break;
-      rest.remove_prefix(comma + 1);
-    }
+    const std::size_t count = split_csv_fields(text, fields);
     if (count != fields.size()) {
       throw InputError(file, line_number,
                        "expected 3 comma-separated fields, found " + std::to_string(count));
@@ -109,6 +101,24 @@ std::string utc_now() {
 bool is_archived_run(const std::filesystem::path& run_dir) {
   return std::filesystem::is_regular_file(run_dir / kArchiveJsonName) &&
          !std::filesystem::exists(run_dir / contract::kPvdName);
+}
+
+double archived_row_number(const nlohmann::json& row, const char* section, const char* key,
+                           const std::filesystem::path& file) {
+  const std::string name = std::string(section) + "." + key;
+  if (!row.contains(key)) throw InputError(file, name + " is missing");
+  const nlohmann::json& v = row.at(key);
+  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
+  if (!v.is_number()) throw InputError(file, name + " is not a number");
+  return v.get<double>();
+}
+
+std::size_t archived_row_count(const nlohmann::json& row, const char* section, const char* key,
+                               const std::filesystem::path& file, double largest) {
+  const double value = archived_row_number(row, section, key, file);
+  if (!(value >= 0.0 && value <= largest) || value != std::floor(value))
+    throw InputError(file, std::string(section) + "." + key + " is not a count");
+  return static_cast<std::size_t>(value);
 }
 
 ArchivedRun read_archived_run(const RunInfo& info) {

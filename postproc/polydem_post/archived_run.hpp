@@ -40,6 +40,14 @@ inline constexpr int kArchiveVersion = 1;
 // archive.json holds, and no run.pvd is beside it.
 bool is_archived_run(const std::filesystem::path& run_dir);
 
+// A value of an archived table row (archive.json's "zones" or "heap", named `section`): a number, NaN
+// where the row holds null (an empty cell), or a count (a whole number, 0 to `largest`). Throws
+// InputError naming the file and section.key when the key is missing or holds something else.
+double archived_row_number(const nlohmann::json& row, const char* section, const char* key,
+                           const std::filesystem::path& file);
+std::size_t archived_row_count(const nlohmann::json& row, const char* section, const char* key,
+                               const std::filesystem::path& file, double largest);
+
 struct ArchivedRun {
   HopperSeries series;   // from hopper_mass.csv; initial mass and gate time from run.json
   MassCsvCheck check;    // as recorded (row_of_frame empty)

@@ -291,11 +291,7 @@ std::string angle_text(const HeapSide& side) {
 namespace {
 
 double heap_number(const nlohmann::json& row, const char* key, const std::filesystem::path& file) {
-  if (!row.contains(key)) throw InputError(file, std::string("heap.") + key + " is missing");
-  const nlohmann::json& v = row.at(key);
-  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
-  if (!v.is_number()) throw InputError(file, std::string("heap.") + key + " is not a number");
-  return v.get<double>();
+  return archived_row_number(row, "heap", key, file);
 }
 
 HeapReport heap_report_from_archive(const nlohmann::json& row, const std::filesystem::path& run_dir) {
@@ -304,10 +300,7 @@ HeapReport heap_report_from_archive(const nlohmann::json& row, const std::filesy
   HeapReport r;
   r.run_dir = run_dir;
   r.time = heap_number(row, "time_s", file);
-  const double bodies = heap_number(row, "bodies_in_hopper", file);
-  if (!(bodies >= 0.0 && bodies <= 1e12) || bodies != std::floor(bodies))
-    throw InputError(file, "heap.bodies_in_hopper is not a count");
-  r.bodies_in_hopper = static_cast<std::size_t>(bodies);
+  r.bodies_in_hopper = archived_row_count(row, "heap", "bodies_in_hopper", file, 1e12);
   r.column_width = heap_number(row, "column_width_m", file);
   r.mean_angle_deg = heap_number(row, "drained_angle_deg", file);
   for (HeapSide* side : {&r.minus_x, &r.plus_x}) {

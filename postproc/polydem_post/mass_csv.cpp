@@ -48,15 +48,7 @@ MassCsv read_mass_csv(const std::filesystem::path& file) {
     }
 
     std::array<std::string_view, kColumns> fields{};
-    std::size_t count = 0;
-    std::string_view rest = text;
-    while (true) {
-      const auto comma = rest.find(',');
-      if (count < kColumns) fields[count] = rest.substr(0, comma);
-      ++count;
-      if (comma == std::string_view::npos) break;
-      rest.remove_prefix(comma + 1);
-    }
+    const std::size_t count = split_csv_fields(text, fields);
     if (count != kColumns) {
       throw InputError(
           file, line_number,

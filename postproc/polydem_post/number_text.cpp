@@ -59,4 +59,15 @@ std::optional<std::int64_t> parse_int64(std::string_view text) {
   return parse_whole<std::int64_t>(text);
 }
 
+std::size_t split_csv_fields(std::string_view line, std::span<std::string_view> fields) {
+  std::size_t count = 0;
+  while (true) {
+    const auto comma = line.find(',');
+    if (count < fields.size()) fields[count] = line.substr(0, comma);
+    ++count;
+    if (comma == std::string_view::npos) return count;
+    line.remove_prefix(comma + 1);
+  }
+}
+
 }  // namespace polydem

@@ -3,8 +3,10 @@
 // text read here must be a whole number token, so "1.5x" is an error rather than 1.5.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -19,5 +21,9 @@ std::optional<double> parse_double(std::string_view text);
 std::optional<std::int64_t> parse_int64(std::string_view text);
 
 std::string_view trim_blanks(std::string_view text);
+
+// Splits a CSV line at its commas into `fields` (as many as fit) and returns how many fields the line
+// has, so a caller can name a wrong count. No quoting: the files read this way hold numbers only.
+std::size_t split_csv_fields(std::string_view line, std::span<std::string_view> fields);
 
 }  // namespace polydem

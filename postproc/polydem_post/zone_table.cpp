@@ -73,13 +73,8 @@ nlohmann::json options_json(const ZoneOptions& o) {
           {"min_bodies", o.min_bodies}};
 }
 
-// A number of the archived row; NaN where the table leaves the cell empty (null).
 double row_number(const nlohmann::json& row, const char* key, const std::filesystem::path& file) {
-  if (!row.contains(key)) throw InputError(file, std::string("zones.") + key + " is missing");
-  const nlohmann::json& v = row.at(key);
-  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
-  if (!v.is_number()) throw InputError(file, std::string("zones.") + key + " is not a number");
-  return v.get<double>();
+  return archived_row_number(row, "zones", key, file);
 }
 
 FlowVerdict verdict_named(const std::string& name, const std::filesystem::path& file) {
@@ -125,10 +120,7 @@ void take_archived_row(const nlohmann::json& row, const ZoneOptions& options,
   const double start = row_number(row, "window_start_s", file), end = row_number(row, "window_end_s", file);
   r.window = TimeWindow{start, end - start};
   r.cell_size = row_number(row, "cell_size_m", file);
-  const double frames = row_number(row, "frames", file);
-  if (!(frames >= 0.0 && frames <= 1e9) || frames != std::floor(frames))
-    throw InputError(file, "zones.frames is not a count");
-  entry.frames = static_cast<std::size_t>(frames);
+  entry.frames = archived_row_count(row, "zones", "frames", file, 1e9);
   entry.report = std::move(r);
 }
 

@@ -389,24 +389,13 @@ TEST_F(HeapRunDir, TheTableTakesFlatRunsAndLeavesOutSlopedOnes) {
 TEST_F(HeapRunDir, AnArchivedRunGivesTheTableTheRowItsFramesGave) {
   const fs::path live = dir_ / "live" / "d1-cls1", kept = dir_ / "kept" / "d1-cls1";
   fs::create_directories(live);
-  fs::create_directories(kept);
   test::write_disk_frames(live, 2, bodies(wedge(30.0, 50.0)), 0.2);
   test::write_disk_run_json(live, {});
   std::vector<fs::path> skipped;
   const auto from_frames = build_heap_table(dir_ / "live", {}, skipped);
   ASSERT_EQ(from_frames.size(), 1u);
 
-  fs::copy_file(live / "run.json", kept / "run.json");
-  write_text(kept / kHopperMassCsvName, "time_s,mass_in_hopper_kg,bodies_in_hopper\n0,1,16\n");
-  nlohmann::json archive = {{"archive_version", 1},
-                            {"check",
-                             {{"frames", 1},
-                              {"tolerance_kg", 1e-9},
-                              {"max_abs_dm_kg", 0.0},
-                              {"unmatched_frames", 0},
-                              {"body_count_mismatches", 0}}},
-                            {"heap", heap_archive_row(from_frames[0].report)}};
-  write_text(kept / kArchiveJsonName, archive.dump(2));
+  test::write_disk_archive(live, kept, nullptr, heap_archive_row(from_frames[0].report));
   const auto from_archive = build_heap_table(dir_ / "kept", {}, skipped);
   ASSERT_EQ(from_archive.size(), 1u);
   EXPECT_TRUE(from_archive[0].archived);
@@ -418,8 +407,7 @@ TEST_F(HeapRunDir, AnArchivedRunGivesTheTableTheRowItsFramesGave) {
   HeapOptions wider;
   wider.column_width = 0.05;
   EXPECT_THROW(build_heap_table(dir_ / "kept", wider, skipped), RequestError);
-  archive.erase("heap");
-  write_text(kept / kArchiveJsonName, archive.dump(2));
+  test::write_disk_archive(live, kept, nullptr, nullptr);
   EXPECT_THROW(build_heap_table(dir_ / "kept", {}, skipped), InputError);
 }
 

@@ -136,4 +136,22 @@ void write_disk_run_json(const std::filesystem::path& dir, const DiskRunJson& js
   std::ofstream(dir / "run.json") << text.str();
 }
 
+void write_disk_archive(const std::filesystem::path& live, const std::filesystem::path& dir,
+                        const nlohmann::json& zones, const nlohmann::json& heap) {
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy_file(live / "run.json", dir / "run.json",
+                             std::filesystem::copy_options::overwrite_existing);
+  std::ofstream(dir / "hopper_mass.csv") << "time_s,mass_in_hopper_kg,bodies_in_hopper\n0,1,16\n";
+  nlohmann::json archive = {{"archive_version", 1},
+                            {"check",
+                             {{"frames", 1},
+                              {"tolerance_kg", 1e-9},
+                              {"max_abs_dm_kg", 0.0},
+                              {"unmatched_frames", 0},
+                              {"body_count_mismatches", 0}}}};
+  if (!zones.is_null()) archive["zones"] = zones;
+  if (!heap.is_null()) archive["heap"] = heap;
+  std::ofstream(dir / "archive.json") << archive.dump(2);
+}
+
 }  // namespace polydem::test

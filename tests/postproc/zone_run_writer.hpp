@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace polydem::test {
 
 struct DiskBody {
@@ -40,5 +42,11 @@ struct DiskRunJson {
   std::string omit;
 };
 void write_disk_run_json(const std::filesystem::path& dir, const DiskRunJson& json);
+
+// An archived run in `dir` (archived_run.hpp) made from the run in `live`: its run.json, a one-frame
+// hopper_mass.csv, and an archive.json with a passing check and the given zones and heap rows (null:
+// none).
+void write_disk_archive(const std::filesystem::path& live, const std::filesystem::path& dir,
+                        const nlohmann::json& zones, const nlohmann::json& heap);
 
 }  // namespace polydem::test

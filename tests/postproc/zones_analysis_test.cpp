@@ -340,24 +340,14 @@ TEST_F(ZonesRunDir, AnArchivedRunGivesTheTableTheRowItsFramesGave) {
   const auto core = [](const Vec& p) { return std::abs(p[0]) < 0.075 ? down(0.5) : Vec{0.0, 0.0, 0.0}; };
   const fs::path live = dir_ / "live" / "d1-cls1", kept = dir_ / "kept" / "d1-cls1";
   fs::create_directories(live);
-  fs::create_directories(kept);
   test::write_disk_frames(live, 41, bed(core, 1), gate_open_end_);
   test::write_disk_run_json(live, {});
   const ZoneTable from_frames = build_zone_table(dir_ / "live", options());
   ASSERT_EQ(from_frames.entries.size(), 1u);
   ASSERT_TRUE(from_frames.entries[0].report);
 
-  fs::copy_file(live / "run.json", kept / "run.json");
-  write_text(kept / kHopperMassCsvName, "time_s,mass_in_hopper_kg,bodies_in_hopper\n0,1,16\n");
-  nlohmann::json archive = {{"archive_version", 1},
-                            {"check",
-                             {{"frames", 1},
-                              {"tolerance_kg", 1e-9},
-                              {"max_abs_dm_kg", 0.0},
-                              {"unmatched_frames", 0},
-                              {"body_count_mismatches", 0}}},
-                            {"zones", zone_archive_row(from_frames.entries[0].report, "", options())}};
-  write_text(kept / kArchiveJsonName, archive.dump(2));
+  const nlohmann::json row = zone_archive_row(from_frames.entries[0].report, "", options());
+  test::write_disk_archive(live, kept, row, nullptr);
   const ZoneTable from_archive = build_zone_table(dir_ / "kept", options());
   ASSERT_EQ(from_archive.entries.size(), 1u);
   EXPECT_TRUE(from_archive.entries[0].archived);
@@ -374,8 +364,7 @@ TEST_F(ZonesRunDir, AnArchivedRunGivesTheTableTheRowItsFramesGave) {
   EXPECT_NE(asked_otherwise.entries[0].unanswered.find("archived with other zone options"), std::string::npos)
       << asked_otherwise.entries[0].unanswered;
 
-  archive.erase("zones");
-  write_text(kept / kArchiveJsonName, archive.dump(2));
+  test::write_disk_archive(live, kept, nullptr, nullptr);
   const ZoneTable without_row = build_zone_table(dir_ / "kept", options());
   EXPECT_NE(without_row.entries[0].unanswered.find("archived without a zones row"), std::string::npos);
 }
