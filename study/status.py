@@ -60,6 +60,9 @@ def process_alive(process):
         return False
     # Field 22 (start time in clock ticks) counts from after the command name, which may hold spaces.
     fields = stat[stat.rfind(")") + 2:].split()
+    # A zombie (state Z or X) is dead, awaiting reaping; where no init reaps orphans it stays one.
+    if fields and fields[0] in ("Z", "X"):
+        return False
     return len(fields) > 19 and fields[19] == str(process.get("start_ticks"))
 
 

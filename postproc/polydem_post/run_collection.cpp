@@ -85,7 +85,8 @@ std::string first_line(const std::filesystem::path& file) {
   return line;
 }
 
-// Field 22 of /proc/PID/stat (start time in clock ticks since boot), empty when there is no such process.
+// Field 22 of /proc/PID/stat (start time in clock ticks since boot), empty when there is no such process
+// or it is a zombie (state Z or X: dead, awaiting reaping, which a container without an init may never do).
 std::string start_ticks(long long pid) {
   const std::string stat = first_line("/proc/" + std::to_string(pid) + "/stat");
   const std::size_t close = stat.rfind(')');
@@ -93,6 +94,7 @@ std::string start_ticks(long long pid) {
   std::istringstream fields(stat.substr(close + 1));
   std::string field;
   for (int k = 3; k <= 22 && fields >> field; ++k) {
+    if (k == 3 && (field == "Z" || field == "X")) return "";
     if (k == 22) return field;
   }
   return "";

@@ -104,7 +104,8 @@ std::string first_line(const char* file) {
 }
 
 // Field 22 of /proc/PID/stat, the process's start time in clock ticks since boot (empty when there is no
-// such process).
+// such process, or it has died and awaits reaping: a zombie, state Z or X, runs nothing, and where no
+// init reaps orphans, as in some containers, a killed run's process stays one).
 std::string start_ticks(const std::string& stat_file) {
   std::string ticks;
   const std::string stat = first_line(stat_file.c_str());
@@ -113,6 +114,7 @@ std::string start_ticks(const std::string& stat_file) {
     std::istringstream fields(stat.substr(close + 1));
     std::string field;
     for (int k = 3; k <= 22 && fields >> field; ++k) {
+      if (k == 3 && (field == "Z" || field == "X")) return "";
       if (k == 22) ticks = field;
     }
   }

@@ -302,6 +302,31 @@ TEST_F(UnfinishedRunTest, ARunningRunWhoseProcessIsGoneIsRefusedAsKilled) {
   }
 }
 
+// A killed run whose process is a zombie (dead, not yet reaped: a container without an init never reaps
+// an orphan) is killed, not running, although /proc still lists its pid and start time.
+TEST_F(UnfinishedRunTest, ARunningRunWhoseProcessIsAZombieIsRefusedAsKilled) {
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) _exit(0);
+  std::string ticks;
+  for (int k = 0; k < 200; ++k) {  // until the child has exited: its state is Z, its start time stays
+    const std::string stat = first_line("/proc/" + std::to_string(child) + "/stat");
+    if (stat.size() > stat.rfind(')') + 2 && stat[stat.rfind(')') + 2] == 'Z') {
+      ticks = start_ticks(child);
+      break;
+    }
+    usleep(10000);
+  }
+  ASSERT_FALSE(ticks.empty()) << "the child did not become a zombie";
+  write_status("running", process(child, host_name(), ticks));
+  const std::string message = refusal();
+  ASSERT_EQ(waitpid(child, nullptr, 0), child);
+  EXPECT_NE(message.find("(process " + std::to_string(child) + " on " + host_name() +
+                         " is gone: the run was killed"),
+            std::string::npos)
+      << message;
+}
+
 TEST_F(UnfinishedRunTest, ARunningRunOfAnotherMachineOrWithoutAProcessRecordIsRefused) {
   write_status("running", process(getpid(), "elsewhere", start_ticks(getpid())));
   EXPECT_NE(refusal().find("status 'running' (process " + std::to_string(getpid()) +
