@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "polydem/output_contract.hpp"
+#include "polydem_post/csv_rows.hpp"
 #include "polydem_post/errors.hpp"
 #include "polydem_post/number_text.hpp"
 #include "polydem_post/text_file.hpp"
@@ -22,54 +23,37 @@ namespace {
 constexpr std::string_view kSeriesHeader = "time_s,mass_in_hopper_kg,bodies_in_hopper";
 
 HopperSeries read_series_csv(const std::filesystem::path& file) {
-  if (!std::filesystem::is_regular_file(file)) throw InputError(file, "missing");
-  std::ifstream stream(file);
-  if (!stream) throw InputError(file, "cannot be opened");
   HopperSeries series;
-  std::string line;
-  std::size_t line_number = 0;
-  bool header_seen = false;
-  while (std::getline(stream, line)) {
-    ++line_number;
-    const std::string_view text = trim_blanks(line);
-    if (text.empty()) continue;
-    if (!header_seen) {
-      if (text != kSeriesHeader) {
-        throw InputError(
-            file, line_number,
-            "header is '" + std::string(text) + "', expected '" + std::string(kSeriesHeader) + "'");
-      }
-      header_seen = true;
-      continue;
-    }
-    std::array<std::string_view, 3> fields{};
-    const std::size_t count = split_csv_fields(text, fields);
-    if (count != fields.size()) {
-      throw InputError(file, line_number,
-                       "expected 3 comma-separated fields, found " + std::to_string(count));
-    }
-    const auto time = parse_double(fields[0]);
-    const auto mass = parse_double(fields[1]);
-    const auto bodies = parse_int64(fields[2]);
-    if (!time || !std::isfinite(*time) || *time < 0.0)
-      throw InputError(file, line_number,
-                       "time_s '" + std::string(trim_blanks(fields[0])) + "' is not a time");
-    if (!mass || !std::isfinite(*mass) || *mass < 0.0)
-      throw InputError(file, line_number,
-                       "mass_in_hopper_kg '" + std::string(trim_blanks(fields[1])) + "' is not a mass");
-    if (!bodies || *bodies < 0)
-      throw InputError(file, line_number,
-                       "bodies_in_hopper '" + std::string(trim_blanks(fields[2])) + "' is not a count");
-    if (!series.time.empty() && !(*time > series.time.back())) {
-      throw InputError(file, line_number,
-                       "time " + shortest_text(*time) + " s does not follow " +
-                           shortest_text(series.time.back()) + " s: the frames rise in time");
-    }
-    series.time.push_back(*time);
-    series.mass_in_hopper.push_back(*mass);
-    series.bodies_in_hopper.push_back(*bodies);
-  }
-  if (!header_seen || series.time.empty()) throw InputError(file, "holds no frame rows");
+  const CsvRows rows =
+      for_each_csv_row(file, kSeriesHeader, [&](std::size_t line_number, std::string_view text) {
+        std::array<std::string_view, 3> fields{};
+        const std::size_t count = split_csv_fields(text, fields);
+        if (count != fields.size()) {
+          throw InputError(file, line_number,
+                           "expected 3 comma-separated fields, found " + std::to_string(count));
+        }
+        const auto time = parse_double(fields[0]);
+        const auto mass = parse_double(fields[1]);
+        const auto bodies = parse_int64(fields[2]);
+        if (!time || !std::isfinite(*time) || *time < 0.0)
+          throw InputError(file, line_number,
+                           "time_s '" + std::string(trim_blanks(fields[0])) + "' is not a time");
+        if (!mass || !std::isfinite(*mass) || *mass < 0.0)
+          throw InputError(file, line_number,
+                           "mass_in_hopper_kg '" + std::string(trim_blanks(fields[1])) + "' is not a mass");
+        if (!bodies || *bodies < 0)
+          throw InputError(file, line_number,
+                           "bodies_in_hopper '" + std::string(trim_blanks(fields[2])) + "' is not a count");
+        if (!series.time.empty() && !(*time > series.time.back())) {
+          throw InputError(file, line_number,
+                           "time " + shortest_text(*time) + " s does not follow " +
+                               shortest_text(series.time.back()) + " s: the frames rise in time");
+        }
+        series.time.push_back(*time);
+        series.mass_in_hopper.push_back(*mass);
+        series.bodies_in_hopper.push_back(*bodies);
+      });
+  if (rows.count == 0) throw InputError(file, "holds no frame rows");
   return series;
 }
 

@@ -2,11 +2,11 @@
 
 #include <array>
 #include <cmath>
-#include <fstream>
 #include <string>
 #include <string_view>
 
 #include "polydem/output_contract.hpp"
+#include "polydem_post/csv_rows.hpp"
 #include "polydem_post/errors.hpp"
 #include "polydem_post/number_text.hpp"
 
@@ -24,83 +24,63 @@ static_assert(contract::kMassCsvHeader ==
 }  // namespace
 
 MassCsv read_mass_csv(const std::filesystem::path& file) {
-  if (!std::filesystem::is_regular_file(file)) throw InputError(file, "missing");
-  std::ifstream stream(file);
-  if (!stream) throw InputError(file, "cannot be opened");
-
   MassCsv csv;
   csv.file = file;
-  std::string line;
-  std::size_t line_number = 0;
-  bool header_seen = false;
-  while (std::getline(stream, line)) {
-    ++line_number;
-    const std::string_view text = trim_blanks(line);
-    if (text.empty()) continue;
-    if (!header_seen) {
-      if (text != contract::kMassCsvHeader) {
-        throw InputError(file, line_number,
-                         "header is '" + std::string(text) + "', expected '" +
-                             std::string(contract::kMassCsvHeader) + "'");
-      }
-      header_seen = true;
-      continue;
-    }
+  const CsvRows rows =
+      for_each_csv_row(file, contract::kMassCsvHeader, [&](std::size_t line_number, std::string_view text) {
+        std::array<std::string_view, kColumns> fields{};
+        const std::size_t count = split_csv_fields(text, fields);
+        if (count != kColumns) {
+          throw InputError(file, line_number,
+                           "expected " + std::to_string(kColumns) + " comma-separated fields, found " +
+                               std::to_string(count));
+        }
 
-    std::array<std::string_view, kColumns> fields{};
-    const std::size_t count = split_csv_fields(text, fields);
-    if (count != kColumns) {
-      throw InputError(
-          file, line_number,
-          "expected " + std::to_string(kColumns) + " comma-separated fields, found " + std::to_string(count));
-    }
-
-    std::array<double, 3> reals{};
-    for (std::size_t column = 0; column < 3; ++column) {
-      const auto value = parse_double(fields[column]);
-      if (!value || !std::isfinite(*value)) {
-        throw InputError(file, line_number,
-                         std::string(kColumnNames[column]) + " '" + std::string(trim_blanks(fields[column])) +
-                             "' is not a finite number");
-      }
-      // Times, masses and counts are never negative: a sign means a damaged file (-0 is zero).
-      if (*value < 0.0) {
-        throw InputError(file, line_number,
-                         std::string(kColumnNames[column]) + " '" + std::string(trim_blanks(fields[column])) +
-                             "' is negative");
-      }
-      reals[column] = *value;
-    }
-    std::array<std::int64_t, 2> counts{};
-    for (std::size_t column = 3; column < kColumns; ++column) {
-      const auto value = parse_int64(fields[column]);
-      if (!value) {
-        throw InputError(file, line_number,
-                         std::string(kColumnNames[column]) + " '" + std::string(trim_blanks(fields[column])) +
-                             "' is not an integer");
-      }
-      if (*value < 0) {
-        throw InputError(file, line_number,
-                         std::string(kColumnNames[column]) + " '" + std::string(trim_blanks(fields[column])) +
-                             "' is negative");
-      }
-      counts[column - 3] = *value;
-    }
-    if (!csv.time.empty() && reals[0] < csv.time.back()) {
-      throw InputError(file, line_number,
-                       "time_s " + shortest_text(reals[0]) + " is earlier than the previous row's " +
-                           shortest_text(csv.time.back()));
-    }
-    csv.time.push_back(reals[0]);
-    csv.mass_in_hopper.push_back(reals[1]);
-    csv.discharged_mass.push_back(reals[2]);
-    csv.bodies_in_hopper.push_back(counts[0]);
-    csv.bodies_discharged.push_back(counts[1]);
-  }
-  if (stream.bad()) throw InputError(file, line_number, "read error");
-  if (!header_seen)
+        std::array<double, 3> reals{};
+        for (std::size_t column = 0; column < 3; ++column) {
+          const auto value = parse_double(fields[column]);
+          if (!value || !std::isfinite(*value)) {
+            throw InputError(file, line_number,
+                             std::string(kColumnNames[column]) + " '" +
+                                 std::string(trim_blanks(fields[column])) + "' is not a finite number");
+          }
+          // Times, masses and counts are never negative: a sign means a damaged file (-0 is zero).
+          if (*value < 0.0) {
+            throw InputError(file, line_number,
+                             std::string(kColumnNames[column]) + " '" +
+                                 std::string(trim_blanks(fields[column])) + "' is negative");
+          }
+          reals[column] = *value;
+        }
+        std::array<std::int64_t, 2> counts{};
+        for (std::size_t column = 3; column < kColumns; ++column) {
+          const auto value = parse_int64(fields[column]);
+          if (!value) {
+            throw InputError(file, line_number,
+                             std::string(kColumnNames[column]) + " '" +
+                                 std::string(trim_blanks(fields[column])) + "' is not an integer");
+          }
+          if (*value < 0) {
+            throw InputError(file, line_number,
+                             std::string(kColumnNames[column]) + " '" +
+                                 std::string(trim_blanks(fields[column])) + "' is negative");
+          }
+          counts[column - 3] = *value;
+        }
+        if (!csv.time.empty() && reals[0] < csv.time.back()) {
+          throw InputError(file, line_number,
+                           "time_s " + shortest_text(reals[0]) + " is earlier than the previous row's " +
+                               shortest_text(csv.time.back()));
+        }
+        csv.time.push_back(reals[0]);
+        csv.mass_in_hopper.push_back(reals[1]);
+        csv.discharged_mass.push_back(reals[2]);
+        csv.bodies_in_hopper.push_back(counts[0]);
+        csv.bodies_discharged.push_back(counts[1]);
+      });
+  if (!rows.header_seen)
     throw InputError(file, "empty; expected the header " + std::string(contract::kMassCsvHeader));
-  if (csv.time.empty()) throw InputError(file, "has a header but no data rows");
+  if (rows.count == 0) throw InputError(file, "has a header but no data rows");
   return csv;
 }
 
