@@ -20,7 +20,6 @@ namespace polydem {
 namespace {
 
 constexpr int kOk = 0;
-constexpr int kBadInput = 2;
 
 constexpr const char* kUsage =
     "Usage: polydem-post heap RUN_DIR [--time T] [--csv PROFILE.csv] [options]\n"
@@ -148,14 +147,7 @@ int run(const std::vector<std::string>& args) {
 }  // namespace
 
 int run_heap_command(const std::vector<std::string>& args) {
-  try {
-    return run(args);
-  } catch (const InputError& error) {
-    std::cerr << "polydem-post heap: " << error.what() << '\n';
-  } catch (const RequestError& error) {
-    std::cerr << "polydem-post heap: " << error.what() << '\n';
-  }
-  return kBadInput;
+  return report_input_errors("heap", [&] { return run(args); });
 }
 
 }  // namespace polydem

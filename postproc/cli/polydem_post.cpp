@@ -461,16 +461,9 @@ int run(int argc, char** argv) {
   }
   for (const Command& command : kCommands) {
     if (command.name != name) continue;
-    const std::string prefix = "polydem-post " + name + ": ";
-    try {
+    return report_input_errors(name, [&] {
       return static_cast<int>(command.run(std::vector<std::string>(words.begin() + 1, words.end())));
-    } catch (const InputError& error) {
-      std::cerr << prefix << error.what() << '\n';
-      return static_cast<int>(ExitCode::kBadInput);
-    } catch (const RequestError& error) {
-      std::cerr << prefix << error.what() << '\n';
-      return static_cast<int>(ExitCode::kBadInput);
-    }
+    });
   }
   std::cerr << "polydem-post: unknown command '" << name << "' (see polydem-post --help)\n";
   return static_cast<int>(ExitCode::kBadInput);

@@ -187,14 +187,7 @@ ZoneOptions zone_analysis_options(const po::variables_map& vm) {
 }
 
 int run_zones_command(const std::vector<std::string>& args) {
-  try {
-    return run(args);
-  } catch (const InputError& error) {
-    std::cerr << "polydem-post zones: " << error.what() << '\n';
-  } catch (const RequestError& error) {
-    std::cerr << "polydem-post zones: " << error.what() << '\n';
-  }
-  return kBadInput;
+  return report_input_errors("zones", [&] { return run(args); });
 }
 
 }  // namespace polydem

@@ -17,6 +17,7 @@
 #include "polydem_post/errors.hpp"
 #include "polydem_post/study_results.hpp"
 #include "polydem_post/study_tables.hpp"
+#include "study_tree.hpp"
 #include "synthetic_run.hpp"
 #include "zone_run_writer.hpp"
 
@@ -26,27 +27,13 @@ namespace {
 namespace fs = std::filesystem;
 
 // A steady discharge of `bodies` bodies, one per 0.05 s frame from the full opening at 0.2 s
-// (synthetic_run.hpp).
+// (study_tree.hpp).
 void add_run(const fs::path& root, const std::string& name, int design, const std::string& shape, int bodies,
              const std::string& status = "finished") {
-  LinearDischarge run;
-  run.bodies = bodies;
-  write_linear_discharge_run(root / name, run);
-  SyntheticRunJson json;
-  json.design = design;
-  json.shape = shape;
-  json.status = status;
-  json.initial_mass = run.bodies * run.body_mass;
-  write_run_json(root / name, json);
+  write_tree_run(root, {.name = name, .design = design, .shape = shape, .bodies = bodies, .status = status});
 }
 
-TableOptions options() {
-  TableOptions o;
-  o.horizon = 2.0;
-  o.window_length = 1.0;
-  o.short_window_length = 0.5;
-  return o;
-}
+TableOptions options() { return synthetic_table_options(); }
 
 std::string without_archive_note(const std::string& md) {
   const auto at = md.find(" runs are archived");

@@ -17,6 +17,7 @@
 #include <vtkUnsignedCharArray.h>
 
 #include "polydem/output_contract.hpp"
+#include "study_tree.hpp"
 #include "synthetic_run.hpp"
 
 namespace polydem {
@@ -37,17 +38,10 @@ CliResult run_post(const ScratchDir& scratch, const std::string& arguments) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(out), read_text(err)};
 }
 
-// A run of `design` and `shape` discharging one body of `body_mass` kg per 0.05 s frame.
+// A run of `design` and `shape` discharging one body of `body_mass` kg per 0.05 s frame (study_tree.hpp).
 void add_run(const fs::path& root, const std::string& name, int design, const std::string& shape,
              double body_mass = 0.25) {
-  LinearDischarge run;
-  run.body_mass = body_mass;
-  write_linear_discharge_run(root / name, run);
-  SyntheticRunJson json;
-  json.design = design;
-  json.shape = shape;
-  json.initial_mass = run.bodies * body_mass;
-  write_run_json(root / name, json);
+  write_tree_run(root, {.name = name, .design = design, .shape = shape, .body_mass = body_mass});
 }
 
 class StudyCli : public ::testing::Test {

@@ -12,52 +12,13 @@
 #include "polydem_post/errors.hpp"
 #include "polydem_post/study_results.hpp"
 #include "polydem_post/study_tables.hpp"
+#include "study_tree.hpp"
 #include "synthetic_run.hpp"
 
 namespace polydem {
 namespace {
 
-struct TreeRun {
-  std::string name;
-  int design = 1;
-  std::string shape = "sphere";
-  std::string contact_points = "2";
-  int bodies = 40;          // with 0.25 kg bodies: 10 kg, 1 kg left at t = 2 s (10 %)
-  double body_mass = 0.25;  // kg: the rate is body_mass / 0.05 s
-  int frame_count = 41;     // t = 0 .. 2 s
-  std::string status = "finished";
-  std::string stop_reason = "end_time";
-  std::string binary_hash = "00000000000000aa";
-};
-
-void write_tree_run(const std::filesystem::path& root, const TreeRun& r) {
-  LinearDischarge run;
-  run.bodies = r.bodies;
-  run.body_mass = r.body_mass;
-  run.frame_count = r.frame_count;
-  const std::filesystem::path dir = root / r.name;
-  write_linear_discharge_run(dir, run);
-  SyntheticRunJson json;
-  json.design = r.design;
-  json.shape = r.shape;
-  json.contact_points = r.contact_points;
-  json.status = r.status;
-  json.stop_reason = r.stop_reason;
-  json.simulated_time = (r.frame_count - 1) * run.frame_dt;
-  json.end_time = 2.0;
-  json.initial_mass = r.bodies * r.body_mass;
-  json.binary_hash = r.binary_hash;
-  write_run_json(dir, json);
-}
-
-// The synthetic runs end at t = 2 s and open at 0.2 s: the Table 4 time and windows fit inside.
-TableOptions options() {
-  TableOptions o;
-  o.horizon = 2.0;
-  o.window_length = 1.0;
-  o.short_window_length = 0.5;
-  return o;
-}
+TableOptions options() { return synthetic_table_options(); }
 
 class StudyTablesTest : public ::testing::Test {
  protected:
