@@ -2,7 +2,6 @@
 
 #include <array>
 #include <cmath>
-#include <ctime>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -11,6 +10,7 @@
 #include <system_error>
 
 #include "polydem/output_contract.hpp"
+#include "polydem/utc_time.hpp"
 #include "polydem_post/csv_rows.hpp"
 #include "polydem_post/errors.hpp"
 #include "polydem_post/number_text.hpp"
@@ -69,15 +69,6 @@ std::size_t json_count(const nlohmann::json& j, const char* key, const std::file
   if (!(value >= 0.0 && value <= 9007199254740992.0) || value != std::floor(value))
     throw InputError(file, std::string("'") + key + "' is not a count");
   return static_cast<std::size_t>(value);
-}
-
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return text;
 }
 
 }  // namespace

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <deque>
 #include <fstream>
 #include <limits>
@@ -19,6 +18,7 @@
 #include "polydem/frame_writer.hpp"
 #include "polydem/output_contract.hpp"
 #include "polydem/scene_loader.hpp"
+#include "polydem/utc_time.hpp"
 
 #ifndef POLYDEM_VERSION
 #define POLYDEM_VERSION "unknown"
@@ -84,15 +84,6 @@ std::string format_duration(double seconds) {
     std::snprintf(buf, sizeof buf, "%lldm%02llds", s / 60, s % 60);
   else
     std::snprintf(buf, sizeof buf, "%llds", s);
-  return buf;
-}
-
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
 }
 
