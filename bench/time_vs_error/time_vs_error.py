@@ -553,7 +553,7 @@ MODE = None
 
 
 def main():
-    global MODE
+    global MODE, POST
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="the few-minute smoke check (0.2 kg, sphere and ps1)")
     ap.add_argument("--runs", default=None, help="run directories (default build/time_vs_error/<mode>)")
@@ -567,6 +567,9 @@ def main():
                     "(with one seed a family has no spread and no verdict)")
     ap.add_argument("--analyse-only", action="store_true", help="run nothing; table from the runs on disk")
     ap.add_argument("--no-chart", action="store_true", help="skip the PNG")
+    ap.add_argument("--solver", default=SOLVER, help="polydem-solve to run (default build/solver/...): a copy "
+                    "keeps a long call on one binary while the build moves on")
+    ap.add_argument("--post", default=POST, help="polydem-post for the rate cross-check (default build/...)")
     args = ap.parse_args()
     name = "quick" if args.quick else "full"
     MODE = mode = MODES[name]
@@ -575,10 +578,11 @@ def main():
     families = args.families.split(",") if args.families else mode["families"]
     ref_seeds = {f: int(n) for f, n in (x.split("=") for x in args.ref_seeds.split(",") if x)}
     only = set(args.only.split(",")) if args.only else (set(mode["variants"]) if "variants" in mode else None)
-    for p in (SOLVER, POST):
+    POST = os.path.abspath(args.post)
+    for p in (args.solver, POST):
         if not os.access(p, os.X_OK):
             sys.exit("%s not found: build first (bash scripts/build.sh)" % p)
-    solver = Solver(SOLVER, os.path.join(runs_dir, "probe"))
+    solver = Solver(os.path.abspath(args.solver), os.path.join(runs_dir, "probe"))
     infos = {fam: solver.probe(mode, fam) for fam in families}
     for fam in families:
         print("%-7s dt auto %.5g s, translational %.5g s, t_c %.5g s" % (
