@@ -26,10 +26,6 @@ namespace polydem {
 
 namespace {
 
-// output_contract.hpp documents the parts in prose (particles part 0, walls part 1) but names no
-// constant for them.
-constexpr std::int64_t kParticlesPart = 0;
-
 std::string required_attribute(const std::filesystem::path& pvd, vtkXMLDataElement* element, int index,
                                const char* name) {
   const char* value = element->GetAttribute(name);
@@ -231,7 +227,7 @@ RunCollection read_run_collection(const std::filesystem::path& run_dir, Unfinish
       throw InputError(pvd, data_set(i) + ": timestep '" + time_text + "' is not a finite number");
     if (!part) throw InputError(pvd, data_set(i) + ": part '" + part_text + "' is not an integer");
     const std::filesystem::path file = frame_path(pvd, run_dir, i, file_text);
-    if (*part != kParticlesPart) continue;
+    if (*part != contract::kPvdParticlesPart) continue;
     const std::optional<std::int64_t> number = frame_number(file);
     if (!number) {
       throw InputError(pvd, data_set(i) + " lists " + file_text +
