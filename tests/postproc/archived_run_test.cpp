@@ -33,7 +33,9 @@ void add_run(const fs::path& root, const std::string& name, int design, const st
   write_tree_run(root, {.name = name, .design = design, .shape = shape, .bodies = bodies, .status = status});
 }
 
-TableOptions options() { return synthetic_table_options(); }
+TableOptions options() {
+  return synthetic_table_options();
+}
 
 std::string without_archive_note(const std::string& md) {
   const auto at = md.find(" runs are archived");

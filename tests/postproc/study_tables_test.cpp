@@ -18,7 +18,9 @@
 namespace polydem {
 namespace {
 
-TableOptions options() { return synthetic_table_options(); }
+TableOptions options() {
+  return synthetic_table_options();
+}
 
 class StudyTablesTest : public ::testing::Test {
  protected:
