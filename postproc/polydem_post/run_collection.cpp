@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "polydem/output_contract.hpp"
+#include "polydem/process_record.hpp"
 #include "polydem_post/errors.hpp"
 #include "polydem_post/number_text.hpp"
 #include "polydem_post/time_window.hpp"
@@ -74,28 +75,6 @@ std::optional<std::int64_t> frame_number(const std::filesystem::path& file) {
   return parse_int64(digits);
 }
 
-std::string first_line(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  std::string line;
-  std::getline(in, line);
-  return line;
-}
-
-// Field 22 of /proc/PID/stat (start time in clock ticks since boot), empty when there is no such process
-// or it is a zombie (state Z or X: dead, awaiting reaping, which a container without an init may never do).
-std::string start_ticks(long long pid) {
-  const std::string stat = first_line("/proc/" + std::to_string(pid) + "/stat");
-  const std::size_t close = stat.rfind(')');
-  if (close == std::string::npos) return "";
-  std::istringstream fields(stat.substr(close + 1));
-  std::string field;
-  for (int k = 3; k <= 22 && fields >> field; ++k) {
-    if (k == 3 && (field == "Z" || field == "X")) return "";
-    if (k == 22) return field;
-  }
-  return "";
-}
-
 // What run.json's "process" record says about the writer of a run that says "running".
 std::string liveness(const nlohmann::json& j) {
   const auto updated = j.find("updated_at_utc");
@@ -111,9 +90,10 @@ std::string liveness(const nlohmann::json& j) {
   char here[256] = {};
   if (gethostname(here, sizeof here - 1) != 0) here[0] = '\0';
   const std::string who = "process " + std::to_string(pid) + " on " + (host.empty() ? "?" : host);
-  if (host != here || boot_id.empty() || boot_id != first_line("/proc/sys/kernel/random/boot_id"))
+  if (host != here || boot_id.empty() || boot_id != first_line_of("/proc/sys/kernel/random/boot_id"))
     return who + when + ", another machine or an earlier boot: cannot tell from here whether it still runs";
-  if (!ticks.empty() && start_ticks(pid) == ticks) return who + " is still running" + when;
+  if (!ticks.empty() && process_start_ticks("/proc/" + std::to_string(pid) + "/stat") == ticks)
+    return who + " is still running" + when;
   return who + " is gone: the run was killed" + when;
 }
 

@@ -17,6 +17,7 @@
 #include "polydem/error.hpp"
 #include "polydem/frame_writer.hpp"
 #include "polydem/output_contract.hpp"
+#include "polydem/process_record.hpp"
 #include "polydem/scene_loader.hpp"
 #include "polydem/utc_time.hpp"
 
@@ -87,31 +88,6 @@ std::string format_duration(double seconds) {
   return buf;
 }
 
-std::string first_line(const char* file) {
-  std::ifstream in(file);
-  std::string line;
-  std::getline(in, line);
-  return line;
-}
-
-// Field 22 of /proc/PID/stat, the process's start time in clock ticks since boot (empty when there is no
-// such process, or it has died and awaits reaping: a zombie, state Z or X, runs nothing, and where no
-// init reaps orphans, as in some containers, a killed run's process stays one).
-std::string start_ticks(const std::string& stat_file) {
-  std::string ticks;
-  const std::string stat = first_line(stat_file.c_str());
-  // The command name (field 2) is in parentheses and may hold spaces: count fields after its ')'.
-  if (const std::size_t close = stat.rfind(')'); close != std::string::npos) {
-    std::istringstream fields(stat.substr(close + 1));
-    std::string field;
-    for (int k = 3; k <= 22 && fields >> field; ++k) {
-      if (k == 3 && (field == "Z" || field == "X")) return "";
-      if (k == 22) ticks = field;
-    }
-  }
-  return ticks;
-}
-
 // Who writes run.json: enough for a reader on the same machine to tell whether that process still runs.
 // A pid alone is reused; the pid with the process's start time and the boot id is not.
 Json process_json() {
@@ -119,8 +95,8 @@ Json process_json() {
   if (gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
   return Json{{"pid", static_cast<long long>(getpid())},
               {"host", host},
-              {"boot_id", first_line("/proc/sys/kernel/random/boot_id")},
-              {"start_ticks", start_ticks("/proc/self/stat")}};
+              {"boot_id", first_line_of("/proc/sys/kernel/random/boot_id")},
+              {"start_ticks", process_start_ticks("/proc/self/stat")}};
 }
 
 // A scene value typed as the key table says (numbers, integers, booleans, three-vectors); text, and values
@@ -384,7 +360,7 @@ void check_resumable(const fs::path& directory) {
   const Json& p = j["process"];
   if (p.value("host", "") != mine["host"] || p.value("boot_id", "") != mine["boot_id"]) return;
   const long long pid = p.value("pid", -1LL);
-  const std::string ticks = pid > 0 ? start_ticks("/proc/" + std::to_string(pid) + "/stat") : "";
+  const std::string ticks = pid > 0 ? process_start_ticks("/proc/" + std::to_string(pid) + "/stat") : "";
   if (!ticks.empty() && ticks == p.value("start_ticks", ""))
     throw InputError(directory.string() + ": the run is still running (pid " + std::to_string(pid) +
                      "); stop it first (SIGTERM writes a checkpoint)");
