@@ -142,10 +142,19 @@ def finished_runs(results, runs):
     return finished
 
 
-def runs_with_results(results, finished):
+def runs_with_results(results, finished, archives=False):
     """The finished runs (finished_runs) that also have a mass.csv (left out of the estimate), as a dict
-    of the same kind. An interrupted or failed run still has its work ahead of it."""
-    return {r: cpu for r, cpu in finished.items() if os.path.exists(os.path.join(results, r, "mass.csv"))}
+    of the same kind. An interrupted or failed run still has its work ahead of it. With `archives`, an
+    archived run (polydem-post archive: archive.json and hopper_mass.csv in place of the frames and
+    mass.csv) counts too: status.py and --results read archive trees, where every run is one. Snakemake
+    does not pass it: in a tree it runs into, a run without mass.csv is one it would run again."""
+    def has_results(run):
+        directory = os.path.join(results, run)
+        if os.path.exists(os.path.join(directory, "mass.csv")):
+            return True
+        return archives and all(os.path.exists(os.path.join(directory, f))
+                                for f in ("archive.json", "hopper_mass.csv"))
+    return {r: cpu for r, cpu in finished.items() if has_results(r)}
 
 
 def measured_seconds(finished):
@@ -193,7 +202,7 @@ def main():
     if args.results:
         runs = [name for name, _, _ in run_matrix(config)]
         finished = finished_runs(args.results, runs)
-        done = runs_with_results(args.results, finished)
+        done = runs_with_results(args.results, finished, archives=True)
         seconds, count = measured_seconds(finished)
         print("study: %d finished runs in %s took %s of processor time (their run.json)"
               % (count, args.results, duration(seconds)))

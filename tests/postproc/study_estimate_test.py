@@ -58,6 +58,20 @@ with tempfile.TemporaryDirectory() as root:
         results, estimate.finished_runs(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"])))
     if with_results != ["d1-sphere"]:
         failures.append("runs with results: %s; expected d1-sphere only" % with_results)
+    # An archived run (archive.json and hopper_mass.csv, no mass.csv) has its results for status.py and
+    # --results, which read archive trees, but not for Snakemake, which would run it again.
+    for name in ("archive.json", "hopper_mass.csv"):
+        open(os.path.join(results, "d3-sphere", name), "w").close()
+    three = estimate.finished_runs(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"])
+    archived = list(estimate.runs_with_results(results, three, archives=True))
+    if archived != ["d1-sphere", "d3-sphere"]:
+        failures.append("runs with results, archives counted: %s; expected d1-sphere, d3-sphere" % archived)
+    if list(estimate.runs_with_results(results, three)) != ["d1-sphere"]:
+        failures.append("an archived run counted as a run with results for Snakemake")
+    os.remove(os.path.join(results, "d3-sphere", "hopper_mass.csv"))
+    if list(estimate.runs_with_results(results, three, archives=True)) != ["d1-sphere"]:
+        failures.append("an archive without hopper_mass.csv counted as a run with results")
+    os.remove(os.path.join(results, "d3-sphere", "archive.json"))
     if [estimate.run_status(results, r) for r in ("d2-sphere", "d4-sphere")] != ["running", None]:
         failures.append("run_status of a running run and of a directory without run.json")
     # The finished runs of a shape give the runs of that shape still to do their mean processor time
