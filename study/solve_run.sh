@@ -12,6 +12,14 @@ set -uo pipefail
 [ $# -ge 4 ] || { echo "usage: study/solve_run.sh SOLVER SCENE DIR THREADS [OPTIONS...]" >&2; exit 2; }
 solver=$1 scene=$2 dir=$3 threads=$4
 shift 4
+# An archived run (polydem-post archive: archive.json, run.json and hopper_mass.csv, no frames or
+# mass.csv) is kept, never run again: Snakemake pointed at an archive tree (results=study/results/full)
+# sees no mass.csv and would otherwise have the solver --overwrite it.
+if [ -f "$dir/archive.json" ]; then
+  echo "study: $dir is an archived run ($dir/archive.json): archives are kept, not run again; give" \
+       "Snakemake a results tree of its own (--config results=DIR) and the archive as --config archive=DIR" >&2
+  exit 2
+fi
 # The Snakefile's mark of a run directory it found unfinished without a record of it (rule run's inputs).
 rm -f "$dir/unfinished.flag"
 if [ -f "$dir/checkpoint.bin" ]; then

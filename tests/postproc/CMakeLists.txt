@@ -36,6 +36,11 @@ if(POLYDEM_SNAKEMAKE)
 else()
   message(STATUS "snakemake not found: the study workflow test is not registered")
 endif()
+# study/solve_run.sh refuses to run over an archived run (no snakemake needed: a stand-in solver).
+add_test(NAME StudyWorkflow.ArchivedRunIsNotRunAgain
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/study_archive_guard_test.sh ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/study_archive_guard)
+set_tests_properties(StudyWorkflow.ArchivedRunIsNotRunAgain PROPERTIES LABELS study TIMEOUT 60)
 
 # study/flow_stop_replay.py (pvpython, VTK's Python modules) finds the solver's own flow stop in the frames
 # of a small run, about five seconds.
