@@ -13,8 +13,8 @@ set -uo pipefail
 solver=$1 scene=$2 dir=$3 threads=$4
 shift 4
 # An archived run (polydem-post archive: archive.json, run.json and hopper_mass.csv, no frames or
-# mass.csv) is kept, never run again: Snakemake pointed at an archive tree (results=study/results/full)
-# sees no mass.csv and would otherwise have the solver --overwrite it.
+# mass.csv) is kept, never run again. The Snakefile refuses an archive tree before it schedules a job
+# (it would delete the archive's run.json first); this guards the script used by hand.
 if [ -f "$dir/archive.json" ]; then
   echo "study: $dir is an archived run ($dir/archive.json): archives are kept, not run again; give" \
        "Snakemake a results tree of its own (--config results=DIR) and the archive as --config archive=DIR" >&2

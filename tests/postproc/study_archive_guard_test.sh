@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # study/solve_run.sh refuses a run directory that holds an archived run (archive.json), exit 2, and
-# leaves its files as they were; the solver is never called (a stand-in records any call).
+# leaves its files as they were; the solver is never called (a stand-in records any call). And, where
+# snakemake is installed, the Snakefile refuses a results tree holding one.
 # usage: study_archive_guard_test.sh SOURCE_DIR WORK_DIR
 set -uo pipefail
 source_dir=$1 work=$2
@@ -23,5 +24,19 @@ grep -q "d1-sphere is an archived run" guard.err || { echo "message does not nam
 mkdir -p d2-sphere
 bash "$source_dir/study/solve_run.sh" ./stand_in_solver scene.cfg d2-sphere 1 2>/dev/null
 [ -e solver_called ] || { echo "the solver was not called for a plain run directory"; fail=1; }
+# Snakemake itself refuses a results tree holding archives before it schedules anything: it would
+# delete the archive's run.json (an old output) before the job, so solve_run.sh's guard comes too late.
+if command -v snakemake > /dev/null; then
+  rm -f solver_called
+  snakemake -s "$source_dir/study/Snakefile" --cores 1 --config "results=$work" "only=[d1-sphere]" \
+    -- d1-sphere/run.json d1-sphere/mass.csv > snakemake.out 2>&1
+  rc=$?
+  [ $rc -ne 0 ] || { echo "snakemake accepted a results tree holding an archived run"; fail=1; }
+  grep -q "holds archived runs (d1-sphere" snakemake.out ||
+    { echo "snakemake's message does not name the archived run:"; cat snakemake.out; fail=1; }
+  [ "$(cat d1-sphere/* | md5sum)" = "$before" ] && [ "$(ls d1-sphere | wc -l)" -eq 3 ] ||
+    { echo "snakemake changed the archived run: $(ls d1-sphere)"; fail=1; }
+  [ ! -e solver_called ] || { echo "snakemake called the solver"; fail=1; }
+fi
 [ $fail -eq 0 ] && echo "study: an archived run is refused and left as it was"
 exit $fail
