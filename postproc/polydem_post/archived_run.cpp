@@ -32,26 +32,17 @@ HopperSeries read_series_csv(const std::filesystem::path& file) {
           throw InputError(file, line_number,
                            "expected 3 comma-separated fields, found " + std::to_string(count));
         }
-        const auto time = parse_double(fields[0]);
-        const auto mass = parse_double(fields[1]);
-        const auto bodies = parse_int64(fields[2]);
-        if (!time || !std::isfinite(*time) || *time < 0.0)
+        const double time = nonnegative_real_field(file, line_number, "time_s", fields[0]);
+        const double mass = nonnegative_real_field(file, line_number, "mass_in_hopper_kg", fields[1]);
+        const std::int64_t bodies = count_field(file, line_number, "bodies_in_hopper", fields[2]);
+        if (!series.time.empty() && !(time > series.time.back())) {
           throw InputError(file, line_number,
-                           "time_s '" + std::string(trim_blanks(fields[0])) + "' is not a time");
-        if (!mass || !std::isfinite(*mass) || *mass < 0.0)
-          throw InputError(file, line_number,
-                           "mass_in_hopper_kg '" + std::string(trim_blanks(fields[1])) + "' is not a mass");
-        if (!bodies || *bodies < 0)
-          throw InputError(file, line_number,
-                           "bodies_in_hopper '" + std::string(trim_blanks(fields[2])) + "' is not a count");
-        if (!series.time.empty() && !(*time > series.time.back())) {
-          throw InputError(file, line_number,
-                           "time " + shortest_text(*time) + " s does not follow " +
+                           "time " + shortest_text(time) + " s does not follow " +
                                shortest_text(series.time.back()) + " s: the frames rise in time");
         }
-        series.time.push_back(*time);
-        series.mass_in_hopper.push_back(*mass);
-        series.bodies_in_hopper.push_back(*bodies);
+        series.time.push_back(time);
+        series.mass_in_hopper.push_back(mass);
+        series.bodies_in_hopper.push_back(bodies);
       });
   if (rows.count == 0) throw InputError(file, "holds no frame rows");
   return series;

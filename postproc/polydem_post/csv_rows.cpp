@@ -1,5 +1,6 @@
 #include "polydem_post/csv_rows.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <string>
 
@@ -33,6 +34,33 @@ CsvRows for_each_csv_row(const std::filesystem::path& file, std::string_view hea
   }
   if (stream.bad()) throw InputError(file, line_number, "read error");
   return rows;
+}
+
+namespace {
+
+[[noreturn]] void refuse_field(const std::filesystem::path& file, std::size_t line_number,
+                               std::string_view column, std::string_view field, const char* why) {
+  throw InputError(file, line_number,
+                   std::string(column) + " '" + std::string(trim_blanks(field)) + "' " + why);
+}
+
+}  // namespace
+
+double nonnegative_real_field(const std::filesystem::path& file, std::size_t line_number,
+                              std::string_view column, std::string_view field) {
+  const auto value = parse_double(field);
+  if (!value || !std::isfinite(*value))
+    refuse_field(file, line_number, column, field, "is not a finite number");
+  if (*value < 0.0) refuse_field(file, line_number, column, field, "is negative");
+  return *value;
+}
+
+std::int64_t count_field(const std::filesystem::path& file, std::size_t line_number, std::string_view column,
+                         std::string_view field) {
+  const auto value = parse_int64(field);
+  if (!value) refuse_field(file, line_number, column, field, "is not an integer");
+  if (*value < 0) refuse_field(file, line_number, column, field, "is negative");
+  return *value;
 }
 
 }  // namespace polydem

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string_view>
@@ -20,5 +21,13 @@ struct CsvRows {
 // trimmed; its own throws pass through. An empty file or one without rows is for the caller to judge.
 CsvRows for_each_csv_row(const std::filesystem::path& file, std::string_view header,
                          const std::function<void(std::size_t line_number, std::string_view text)>& row);
+
+// One field of a data row, refused with InputError at file:line as "<column> '<field>' <why>": a
+// finite real that is not negative (a time or a mass; -0 is zero) and a count (an integer, not
+// negative). A sign on either means a damaged file. mass.csv and hopper_mass.csv both read this way.
+double nonnegative_real_field(const std::filesystem::path& file, std::size_t line_number,
+                              std::string_view column, std::string_view field);
+std::int64_t count_field(const std::filesystem::path& file, std::size_t line_number, std::string_view column,
+                         std::string_view field);
 
 }  // namespace polydem

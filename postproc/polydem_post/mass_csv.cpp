@@ -1,7 +1,6 @@
 #include "polydem_post/mass_csv.hpp"
 
 #include <array>
-#include <cmath>
 #include <string>
 #include <string_view>
 
@@ -21,13 +20,6 @@ constexpr std::array<std::string_view, kColumns> kColumnNames = {
 static_assert(contract::kMassCsvHeader ==
               "time_s,mass_in_hopper_kg,discharged_mass_kg,bodies_in_hopper,bodies_discharged");
 
-// A field of mass.csv refused, "<column> '<field>' <why>" at its file and line.
-[[noreturn]] void refuse_field(const std::filesystem::path& file, std::size_t line_number, std::size_t column,
-                               std::string_view field, const char* why) {
-  throw InputError(file, line_number,
-                   std::string(kColumnNames[column]) + " '" + std::string(trim_blanks(field)) + "' " + why);
-}
-
 }  // namespace
 
 MassCsv read_mass_csv(const std::filesystem::path& file) {
@@ -43,24 +35,12 @@ MassCsv read_mass_csv(const std::filesystem::path& file) {
                                std::to_string(count));
         }
 
-        const auto refuse = [&](std::size_t column, const char* why) {
-          refuse_field(file, line_number, column, fields[column], why);
-        };
         std::array<double, 3> reals{};
-        for (std::size_t column = 0; column < 3; ++column) {
-          const auto value = parse_double(fields[column]);
-          if (!value || !std::isfinite(*value)) refuse(column, "is not a finite number");
-          // Times, masses and counts are never negative: a sign means a damaged file (-0 is zero).
-          if (*value < 0.0) refuse(column, "is negative");
-          reals[column] = *value;
-        }
+        for (std::size_t column = 0; column < 3; ++column)
+          reals[column] = nonnegative_real_field(file, line_number, kColumnNames[column], fields[column]);
         std::array<std::int64_t, 2> counts{};
-        for (std::size_t column = 3; column < kColumns; ++column) {
-          const auto value = parse_int64(fields[column]);
-          if (!value) refuse(column, "is not an integer");
-          if (*value < 0) refuse(column, "is negative");
-          counts[column - 3] = *value;
-        }
+        for (std::size_t column = 3; column < kColumns; ++column)
+          counts[column - 3] = count_field(file, line_number, kColumnNames[column], fields[column]);
         if (!csv.time.empty() && reals[0] < csv.time.back()) {
           throw InputError(file, line_number,
                            "time_s " + shortest_text(reals[0]) + " is earlier than the previous row's " +

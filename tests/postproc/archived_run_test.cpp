@@ -144,7 +144,12 @@ TEST(ArchivedRun, ADamagedArchiveIsAnErrorNamingItsFile) {
   std::string text = good_series;
   text.replace(text.find('\n', text.find('\n') + 1) + 1, 1, "x");  // line 3's time
   write_text(series, text);
-  expect_error(series.string() + ":3:", "is not a time");
+  expect_error(series.string() + ":3:", "is not a finite number");
+  // The same field messages as mass.csv's (csv_rows.hpp).
+  write_text(series, "time_s,mass_in_hopper_kg,bodies_in_hopper\n0,-1,2\n");
+  expect_error(series.string() + ":2:", "mass_in_hopper_kg '-1' is negative");
+  write_text(series, "time_s,mass_in_hopper_kg,bodies_in_hopper\n0,1,2.5\n");
+  expect_error(series.string() + ":2:", "bodies_in_hopper '2.5' is not an integer");
   write_text(series, "time_s,mass_kg\n0,1,2\n");
   expect_error(series.string() + ":1:", "expected 'time_s,mass_in_hopper_kg,bodies_in_hopper'");
   write_text(series, "time_s,mass_in_hopper_kg,bodies_in_hopper\n0,1,2\n0,1,2\n");
