@@ -28,6 +28,7 @@
 #include <thread>
 
 #include "polydem/atomic_file.hpp"
+#include "polydem/branch.hpp"
 #include "polydem/checkpoint.hpp"
 #include "polydem/error.hpp"
 #include "polydem/output_contract.hpp"
@@ -106,6 +107,7 @@ class SlowStepNotice {
 
 const char* kUsage = R"(Usage: polydem-solve SCENE.cfg [options]
        polydem-solve --resume RUN_DIR [--threads N] [options]
+       polydem-solve --branch RUN_DIR --out NEW_DIR --set KEY=VALUE ... [options]
 
 Runs a DEM simulation of the scene and writes a run directory:
   particles_NNNNNN.vtu, walls_NNNNNN.vtu   one pair per frame (open run.pvd in ParaView)
@@ -116,12 +118,19 @@ Example:
   polydem-solve hoppers/design1.cfg --out runs/design1 --threads 2
   polydem-solve hoppers/design1.cfg --set particles.friction=0.4 --set time.end_time=2 --out runs/mu04
   polydem-solve --resume runs/mu04      # continue a stopped or killed run from its checkpoint
+  polydem-solve --branch runs/mu04 --out runs/mu04-sleep --set world.sleep=on
 
 Checkpoints: checkpoint.bin in the run directory, every output.checkpoint_interval s of wall time
 (default 300) and at SIGINT/SIGTERM. --resume continues bitwise as if the run had not stopped (at any
 --threads), with the scene file and overrides the checkpoint recorded; a SCENE and --set given with it
 replace those and must give the same scene. A checkpoint of another scene or binary, or a damaged one, is
 refused (exit 2).
+
+Branches: --branch starts a new run in --out from the checkpoint of the run in RUN_DIR (finished runs
+keep none; a running or stopped one does), with the parent's scene and overrides and the --set given on
+top. Only keys that act from the branch point on may change (--list-keys marks them: the end time,
+sleeping, the flow-stop switch and thresholds, the checkpoint interval); the new directory starts with
+the parent's frames and mass.csv rows, and run.json records the parent under "branched_from".
 
 Exit codes:
   0   success
@@ -168,6 +177,8 @@ int main(int argc, char** argv) {
                                                                     "override output.frame_interval, s")(
       "overwrite", "replace an earlier run in the output directory")(
       "resume", po::value<std::string>(), "continue the run in this directory from its checkpoint.bin")(
+      "branch", po::value<std::string>(),
+      "start a new run (--out) from the checkpoint of the run in this directory, --set keys changed")(
       "quiet,q", "no progress line and no summary, errors only")(
       "log-interval", po::value<double>()->default_value(30.0),
       "seconds of wall time between progress log lines when stderr is not a terminal; 0 = none")(
@@ -201,7 +212,13 @@ int main(int argc, char** argv) {
     return 0;
   }
   const bool resuming = vm.count("resume") > 0;
-  if (!vm.count("scene") && !resuming) {
+  const bool branching = vm.count("branch") > 0;
+  if (branching && (resuming || !vm.count("out"))) {
+    std::cerr
+        << "polydem-solve: --branch writes a new run: give it --out NEW_DIR, and not --resume (see --help)\n";
+    return kExitInput;
+  }
+  if (!vm.count("scene") && !resuming && !branching) {
     std::cerr << "polydem-solve: no scene file given (see --help)\n";
     return kExitInput;
   }
@@ -262,7 +279,30 @@ int main(int argc, char** argv) {
 
   try {
     std::optional<polydem::Checkpoint> checkpoint;
-    const fs::path checkpoint_file = options.output_directory / polydem::contract::kCheckpointName;
+    fs::path checkpoint_file = options.output_directory / polydem::contract::kCheckpointName;
+    polydem::BranchOrigin branch_origin;
+    if (branching) {
+      branch_origin.parent = fs::absolute(vm["branch"].as<std::string>()).lexically_normal();
+      checkpoint_file = branch_origin.parent / polydem::contract::kCheckpointName;
+      if (!fs::exists(checkpoint_file))
+        throw polydem::InputError(checkpoint_file.string() +
+                                  ": no checkpoint to branch from (a finished run keeps none; a running or "
+                                  "stopped one writes one every output.checkpoint_interval s of wall time)");
+      std::error_code ec;
+      if (fs::equivalent(options.output_directory, branch_origin.parent, ec))
+        throw polydem::InputError("--out " + options.output_directory.string() +
+                                  ": a branch writes a new run directory, not its parent's");
+      checkpoint = polydem::read_checkpoint(checkpoint_file);
+      const std::string& parent_scene = checkpoint->origin.scene_file;
+      if (!scene_path.empty() && !fs::equivalent(scene_path, parent_scene, ec))
+        throw polydem::InputError(scene_path + ": a branch runs its parent's scene file (" + parent_scene +
+                                  "); leave SCENE out and change keys with --set");
+      scene_path = parent_scene;
+      // The parent's overrides, then this branch's on top (a later --set of a key wins).
+      std::vector<std::string> mine = std::move(overrides);
+      overrides = checkpoint->origin.overrides;
+      overrides.insert(overrides.end(), mine.begin(), mine.end());
+    }
     if (resuming) {
       polydem::check_resumable(options.output_directory);
       if (!fs::exists(checkpoint_file))
@@ -286,9 +326,27 @@ int main(int argc, char** argv) {
       std::cerr << "polydem-solve: scene loaded in "
                 << std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count()
                 << " s\n";
-    if (checkpoint)
+    if (checkpoint && branching) {
+      const polydem::CheckpointOrigin& o = checkpoint->origin;
+      const polydem::Scene parent = polydem::load_scene(o.scene_file, o.overrides);
+      branch_origin.changed = polydem::branch_changes(*checkpoint, parent, scene, checkpoint_file.string());
+      branch_origin.step = checkpoint->world.step;
+      branch_origin.time = checkpoint->world.time;
+      branch_origin.parent_scene_file = o.scene_file;
+      branch_origin.parent_overrides = o.overrides;
+      branch_origin.parent_binary_hash = o.binary_hash;
+      branch_origin.parent_cpu_seconds = checkpoint->run.cpu_seconds;
+      branch_origin.parent_wall_seconds = checkpoint->run.wall_seconds;
+      polydem::adapt_to_branch(*checkpoint, scene);
+      if (!quiet && o.binary_hash != polydem::binary_hash())
+        std::cerr << "polydem-solve: the parent's checkpoint was written by another binary (hash "
+                  << o.binary_hash << ", git " << o.git_commit
+                  << "): the branch is a new run of this one, not a bitwise "
+                  << "continuation of the parent (run.json records both)\n";
+    } else if (checkpoint) {
       polydem::check_checkpoint(*checkpoint, polydem::current_origin(scene, options.scene_file, overrides),
                                 scene, checkpoint_file.string());
+    }
     const std::size_t bodies = scene.bodies.size();
     if (!quiet) {
       for (const std::string& note : scene.notes) std::cerr << "polydem-solve: " << note << "\n";
@@ -296,7 +354,27 @@ int main(int argc, char** argv) {
     polydem::Solver solver(std::move(scene), threads);
     // From here a signal must not kill the process between two files; before, nothing is on disk.
     install_signal_handlers();
-    if (checkpoint) {
+    if (branching) {
+      polydem::prepare_output_directory(options.output_directory, options.overwrite);
+      try {
+        polydem::take_parent_frames(branch_origin.parent, options.output_directory,
+                                    static_cast<int>(checkpoint->run.frame_times.size()));
+      } catch (...) {
+        std::error_code ec;
+        fs::remove_all(options.output_directory, ec);  // nothing half made is left behind
+        throw;
+      }
+      options.resume = &*checkpoint;
+      options.branch = &branch_origin;
+      if (!quiet) {
+        std::cerr << "polydem-solve: branching " << branch_origin.parent.string()
+                  << " at t = " << checkpoint->world.time << " s (step " << checkpoint->world.step
+                  << ") into " << options.output_directory.string() << ", changed:";
+        for (const std::string& c : branch_origin.changed) std::cerr << "\n  " << c;
+        if (branch_origin.changed.empty()) std::cerr << " nothing";
+        std::cerr << "\n";
+      }
+    } else if (checkpoint) {
       options.resume = &*checkpoint;
       if (!quiet)
         std::cerr << "polydem-solve: resuming " << options.output_directory.string()

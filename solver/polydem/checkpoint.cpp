@@ -279,12 +279,6 @@ void put_header_field(std::string& out, T v) {
   out.append(reinterpret_cast<const char*>(&v), sizeof v);
 }
 
-std::string hex(std::uint64_t v) {
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
 }  // namespace
 
 void NeighbourTracker::observe(const Solver& solver) {
@@ -349,8 +343,8 @@ Checkpoint decode_checkpoint(std::string_view bytes, const std::string& label) {
     fail("damaged checkpoint: " + std::to_string(bytes.size() - kHeaderBytes - length) +
          " bytes after the end its header gives");
   if (fnv1a(payload) != checksum)
-    fail("corrupt checkpoint: the checksum of its contents is " + hex(fnv1a(payload)) + ", its header says " +
-         hex(checksum));
+    fail("corrupt checkpoint: the checksum of its contents is " + hash_hex(fnv1a(payload)) +
+         ", its header says " + hash_hex(checksum));
   Decoder dec(payload, label);
   Checkpoint c;
   Layout::io(dec, c);
@@ -402,7 +396,7 @@ void check_checkpoint(const Checkpoint& c, const CheckpointOrigin& current, cons
                      "): a run resumes bitwise only in the binary that wrote it; start it again");
   if (o.scene_hash != current.scene_hash)
     throw InputError(label + ": the checkpoint was written for another scene (input hash " +
-                     hex(o.scene_hash) + ", this scene's is " + hex(current.scene_hash) +
+                     hash_hex(o.scene_hash) + ", this scene's is " + hash_hex(current.scene_hash) +
                      "): the scene file, an override or a shape or mesh file differs");
   check_checkpoint_state(c, scene, label);
 }

@@ -150,8 +150,9 @@ struct Provenance {
   std::string binary_hash;
   std::string started_at;
   Json process;
-  Json resumed;     // null, or how often and from where the run was resumed
-  Json checkpoint;  // null, or the last checkpoint written (file, step, time)
+  Json resumed;        // null, or how often and from where the run was resumed
+  Json checkpoint;     // null, or the last checkpoint written (file, step, time)
+  Json branched_from;  // null, or the run a branch started from (BranchOrigin)
 };
 
 struct StopState {
@@ -181,6 +182,7 @@ void write_run_json(const fs::path& dir, const Solver& solver, const RunOptions&
                             {"signal_number", s.interrupted_by}};
   }
   if (!provenance.resumed.is_null()) j["resumed"] = provenance.resumed;
+  if (!provenance.branched_from.is_null()) j["branched_from"] = provenance.branched_from;
   if (!provenance.checkpoint.is_null()) j["checkpoint"] = provenance.checkpoint;
   j["scene_file"] = scene.source;
   j["command_line"] = options.command_line;
@@ -450,7 +452,7 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
   MassRecord mass;
   RunSummary summary;
   StopState stop;
-  Provenance provenance{binary_hash(), utc_now(), process_json(), nullptr, nullptr};
+  Provenance provenance{binary_hash(), utc_now(), process_json(), nullptr, nullptr, nullptr};
   const auto start = clock::now();
   auto last_progress = start;
   std::int64_t discharged_so_far = 0;
@@ -486,12 +488,27 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
     next_snapshot = r.next_snapshot_time;
     prior_wall = r.wall_seconds;
     prior_cpu = r.cpu_seconds;
-    provenance.started_at = r.started_at_utc;
-    resumes = r.resumes + 1;
-    provenance.resumed = Json{{"count", resumes},
-                              {"from_step", solver.world().step},
-                              {"from_simulated_time_s", solver.world().time},
-                              {"at_utc", utc_now()}};
+    if (options.branch == nullptr) {
+      provenance.started_at = r.started_at_utc;
+      resumes = r.resumes + 1;
+      provenance.resumed = Json{{"count", resumes},
+                                {"from_step", solver.world().step},
+                                {"from_simulated_time_s", solver.world().time},
+                                {"at_utc", utc_now()}};
+    } else {
+      // A new run: its own start and resume count; the parent's clocks carry on in the timeline.
+      const BranchOrigin& b = *options.branch;
+      provenance.branched_from = Json{{"run", b.parent.string()},
+                                      {"step", b.step},
+                                      {"simulated_time_s", b.time},
+                                      {"scene_file", b.parent_scene_file},
+                                      {"overrides", b.parent_overrides},
+                                      {"binary_hash", b.parent_binary_hash},
+                                      {"started_at_utc", r.started_at_utc},
+                                      {"cpu_seconds", b.parent_cpu_seconds},
+                                      {"wall_seconds", b.parent_wall_seconds},
+                                      {"changed", b.changed}};
+    }
   } else {
     neighbours.observe(solver);
   }

@@ -47,6 +47,22 @@ namespace polydem {
 
 struct Checkpoint;  // checkpoint.hpp
 
+// Where a branch (polydem-solve --branch, branch.hpp) left the run it started from: recorded in the
+// branch's run.json as "branched_from".
+struct BranchOrigin {
+  std::filesystem::path parent;  // the parent's run directory, absolute
+  std::int64_t step = 0;         // the parent's checkpoint: step and simulated time (s)
+  double time = 0.0;
+  std::string parent_scene_file;
+  std::vector<std::string> parent_overrides;
+  std::string parent_binary_hash;  // of the binary that wrote the checkpoint
+  // The parent's processor and wall seconds at the checkpoint: the branch's own cost is its run.json
+  // figures less these (its timeline continues the parent's).
+  double parent_cpu_seconds = 0.0, parent_wall_seconds = 0.0;
+  // Each key whose resolved value differs, "key: parent value -> branch value", in key-table order.
+  std::vector<std::string> changed;
+};
+
 struct RunOptions {
   std::filesystem::path output_directory;
   bool overwrite = false;    // replace an earlier run's files in output_directory
@@ -65,6 +81,9 @@ struct RunOptions {
   // Continue the run in output_directory from this checkpoint (already checked against the solver's scene
   // with check_checkpoint) instead of starting at t = 0; run() moves its state into the solver.
   Checkpoint* resume = nullptr;
+  // With resume: the checkpoint is another run's (a branch): output_directory is a new run that starts
+  // from it, and run.json records this instead of a resume.
+  const BranchOrigin* branch = nullptr;
 };
 
 enum class StopReason { kEndTime, kFlowStopped, kHopperEmpty, kInterrupted };

@@ -33,9 +33,13 @@ struct KeySpec {
   double min = -std::numeric_limits<double>::infinity();  // valid range for numbers
   double max = std::numeric_limits<double>::infinity();
   bool min_open = false;  // min itself excluded
+  // May differ between a run and a branch of it (polydem-solve --branch, branch.hpp): a key that only
+  // changes what happens from now on, never the state a checkpoint holds or how it was reached.
+  bool branchable = false;
 };
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr bool kBranchable = true;
 
 const std::vector<KeySpec>& key_specs() {
   static const std::vector<KeySpec> specs = {
@@ -52,26 +56,33 @@ const std::vector<KeySpec>& key_specs() {
        KeyType::kReal,
        0,
        kInf,
-       true},
+       true,
+       kBranchable},
       {{"time.allow_coarse_step", "false", "", "accept fewer than 20 steps per contact duration"},
        KeyType::kBool},
       {{"world.gravity", "0 0 -9.81", "m/s^2", "gravity vector, three numbers"}, KeyType::kVector},
       {{"world.sleep", "off", "",
         "resting bodies sleep: not integrated, their contacts with sleeping bodies and walls not evaluated "
         "until a fast body or a moving wall comes within reach"},
-       KeyType::kBool},
+       KeyType::kBool,
+       -kInf,
+       kInf,
+       false,
+       kBranchable},
       {{"world.sleep_speed", "5e-3", "m/s",
         "a body is slow below this speed (of its centre, and angular speed x bounding radius), > 0"},
        KeyType::kReal,
        0,
        kInf,
-       true},
+       true,
+       kBranchable},
       {{"world.sleep_time", "0.1", "s",
         "how long a body must stay slow, with no fast body within the skin, before it sleeps, > 0"},
        KeyType::kReal,
        0,
        kInf,
-       true},
+       true,
+       kBranchable},
       {{"hopper.design", "1", "-", "design number 1-6 of Hoehner et al. (2012), a label only"},
        KeyType::kInteger,
        1,
@@ -298,7 +309,11 @@ const std::vector<KeySpec>& key_specs() {
       {{"stop.enabled", "false", "",
         "end the run before time.end_time once the hopper is empty or the flow has stopped (stop.idle_time, "
         "stop.kinetic_energy and stop.max_speed all met), never before hopper.gate_open_end + stop.margin"},
-       KeyType::kBool},
+       KeyType::kBool,
+       -kInf,
+       kInf,
+       false,
+       kBranchable},
       {{"stop.idle_time", "1.0", "s",
         "the flow has stopped when no body has been discharged for this long, > 0"},
        KeyType::kReal,
@@ -309,13 +324,17 @@ const std::vector<KeySpec>& key_specs() {
         "... and the kinetic energy of all bodies per kg of mass in the hopper is at most this, >= 0"},
        KeyType::kReal,
        0,
-       kInf},
+       kInf,
+       false,
+       kBranchable},
       {{"stop.max_speed", "1e-3", "m/s",
         "... and no body in the hopper has moved faster than this on average over the last stop.idle_time "
         "(distance from a snapshot over the time since), >= 0"},
        KeyType::kReal,
        0,
-       kInf},
+       kInf,
+       false,
+       kBranchable},
       {{"stop.margin", "0.5", "s", "the earliest stop is this long after hopper.gate_open_end, >= 0"},
        KeyType::kReal,
        0,
@@ -335,7 +354,9 @@ const std::vector<KeySpec>& key_specs() {
         ">= 0; 0: none at intervals (SIGINT and SIGTERM still write one)"},
        KeyType::kReal,
        0,
-       kInf},
+       kInf,
+       false,
+       kBranchable},
   };
   return specs;
 }
@@ -915,6 +936,7 @@ const std::vector<SceneKey>& scene_keys() {
     for (const KeySpec& s : key_specs()) {
       out.push_back(s.key);
       out.back().type = s.type;
+      out.back().branchable = s.branchable;
     }
     return out;
   }();
@@ -954,19 +976,24 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   return load_scene_text(text.str(), path, base.empty() ? "." : base, overrides);
 }
 
+namespace {
+constexpr const char* kBranchableNote = "; may differ in a branch (polydem-solve --branch)";
+}  // namespace
+
 void print_scene_keys(std::ostream& out, bool markdown) {
   if (markdown) {
     out << "| key | default | unit | meaning |\n|---|---|---|---|\n";
     for (const KeySpec& s : key_specs())
       out << "| `" << s.key.name << "` | "
           << (s.key.default_value.empty() ? "(empty)" : "`" + s.key.default_value + "`") << " | "
-          << s.key.unit << " | " << s.key.doc << " |\n";
+          << s.key.unit << " | " << s.key.doc << (s.branchable ? kBranchableNote : "") << " |\n";
     return;
   }
   for (const KeySpec& s : key_specs()) {
     out << std::left << std::setw(36) << s.key.name << " default " << std::setw(12)
         << (s.key.default_value.empty() ? "(empty)" : s.key.default_value) << " "
-        << (s.key.unit.empty() ? "" : "[" + s.key.unit + "] ") << s.key.doc << "\n";
+        << (s.key.unit.empty() ? "" : "[" + s.key.unit + "] ") << s.key.doc
+        << (s.branchable ? kBranchableNote : "") << "\n";
   }
 }
 

@@ -27,6 +27,7 @@ struct SceneKey {
   std::string unit;           // SI unit, or "-" for dimensionless, "" for text
   std::string doc;            // one line: what it means and its valid range
   SceneValueType type = SceneValueType::kText;
+  bool branchable = false;  // may differ between a run and a branch of it (branch.hpp)
 };
 
 // Every key the loader accepts, in documentation order.

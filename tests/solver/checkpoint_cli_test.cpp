@@ -21,27 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-// A dozen spheres falling out of design 1, frames every 160 steps, a checkpoint every 256 steps (the
-// wall-clock interval is tiny, so the run checks it at every 256th step).
 std::vector<std::string> run_arguments(const fs::path& out, int threads, const std::string& extra = "") {
-  std::vector<std::string> a = {POLYDEM_SOLVE_BIN,
-                                std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design1.cfg",
-                                "--set",
-                                "fill.mass=0.1",
-                                "--set",
-                                "stop.enabled=false",
-                                "--set",
-                                "output.checkpoint_interval=1e-6",
-                                "--end-time",
-                                "0.4",
-                                "--frame-interval",
-                                "0.002",
-                                "--threads",
-                                std::to_string(threads),
-                                "--out",
-                                out.string()};
-  if (!extra.empty()) a.insert(a.begin() + 2, {"--set", extra});
-  return a;
+  return small_checkpointed_run(out, threads, extra);
 }
 
 std::vector<std::string> resume_arguments(const fs::path& dir, int threads) {

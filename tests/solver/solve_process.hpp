@@ -107,6 +107,31 @@ inline std::vector<std::string> killed_at_rename(int k) {
           "-e",           "inject=rename:signal=SIGKILL:when=" + std::to_string(k)};
 }
 
+// The stop-and-continue tests' run: a dozen spheres falling out of design 1 to 0.4 s, frames every 160
+// steps, a checkpoint every 256 steps (the wall-clock interval is tiny, so the run checks it at every
+// 256th step); `extra` is one more --set.
+inline std::vector<std::string> small_checkpointed_run(const std::filesystem::path& out, int threads,
+                                                       const std::string& extra = "") {
+  std::vector<std::string> a = {POLYDEM_SOLVE_BIN,
+                                std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design1.cfg",
+                                "--set",
+                                "fill.mass=0.1",
+                                "--set",
+                                "stop.enabled=false",
+                                "--set",
+                                "output.checkpoint_interval=1e-6",
+                                "--end-time",
+                                "0.4",
+                                "--frame-interval",
+                                "0.002",
+                                "--threads",
+                                std::to_string(threads),
+                                "--out",
+                                out.string()};
+  if (!extra.empty()) a.insert(a.begin() + 2, {"--set", extra});
+  return a;
+}
+
 // Runs to the end; returns the exit code (stderr in err_file).
 inline int run_solve(const std::vector<std::string>& arguments, const std::filesystem::path& err_file) {
   SolveProcess p;

@@ -1,0 +1,78 @@
+#include "polydem/branch.hpp"
+
+#include <algorithm>
+#include <map>
+#include <system_error>
+
+#include "polydem/error.hpp"
+#include "polydem/frame_writer.hpp"
+#include "polydem/output_contract.hpp"
+#include "polydem/scene_loader.hpp"
+
+namespace polydem {
+
+std::vector<std::string> branch_changes(const Checkpoint& checkpoint, const Scene& parent,
+                                        const Scene& branch, const std::string& label) {
+  if (parent.input_hash != checkpoint.origin.scene_hash)
+    throw InputError(label +
+                     ": the parent's scene is no longer the one its checkpoint was written with (input "
+                     "hash " +
+                     hash_hex(checkpoint.origin.scene_hash) + ", now " + hash_hex(parent.input_hash) +
+                     "): its scene file, an override or a shape or mesh file changed since");
+  const std::map<std::string, std::string> before(parent.resolved.begin(), parent.resolved.end());
+  const std::map<std::string, std::string> after(branch.resolved.begin(), branch.resolved.end());
+  auto value = [](const std::map<std::string, std::string>& m, const std::string& key) {
+    const auto it = m.find(key);
+    return it == m.end() ? std::string("(absent)") : it->second;
+  };
+  std::vector<std::string> changed, refused;
+  std::map<std::string, bool> seen;
+  auto consider = [&](const std::string& key, bool branchable) {
+    if (seen[key]) return;
+    seen[key] = true;
+    const std::string was = value(before, key), now = value(after, key);
+    if (was == now) return;
+    (branchable ? changed : refused).push_back(key + ": " + was + " -> " + now);
+  };
+  for (const SceneKey& k : scene_keys()) consider(k.name, k.branchable);
+  // Resolved entries that are not table keys (none today) are part of the state's making.
+  for (const auto& [key, v] : before) consider(key, false);
+  for (const auto& [key, v] : after) consider(key, false);
+  if (!refused.empty()) {
+    std::string list;
+    for (const std::string& r : refused) list += (list.empty() ? "" : "; ") + r;
+    std::string allowed;
+    for (const SceneKey& k : scene_keys())
+      if (k.branchable) allowed += (allowed.empty() ? "" : ", ") + k.name;
+    throw InputError(label + ": a branch may change only what acts from the branch point on (" + allowed +
+                     "), not " + list + "; start a new run for that");
+  }
+  check_checkpoint_state(checkpoint, branch, label);
+  return changed;
+}
+
+void adapt_to_branch(Checkpoint& checkpoint, const Scene& branch) {
+  if (branch.sleep.enabled) return;
+  World& w = checkpoint.world;
+  std::fill(w.asleep.begin(), w.asleep.end(), std::uint8_t{0});
+  std::fill(w.slow_time.begin(), w.slow_time.end(), 0.0);
+}
+
+void take_parent_frames(const std::filesystem::path& parent, const std::filesystem::path& directory,
+                        int count) {
+  namespace fs = std::filesystem;
+  for (int k = 0; k < count; ++k) {
+    for (const std::string_view prefix : {contract::kParticlesPrefix, contract::kWallsPrefix}) {
+      const std::string name = FrameWriter::frame_name(prefix, k);
+      const fs::path from = parent / name, to = directory / name;
+      if (!fs::is_regular_file(from))
+        throw InputError(from.string() + ": missing: the parent's checkpoint lists " + std::to_string(count) +
+                         " frames, and a branch starts with them");
+      std::error_code ec;
+      fs::create_hard_link(from, to, ec);
+      if (ec) fs::copy_file(from, to, fs::copy_options::overwrite_existing);
+    }
+  }
+}
+
+}  // namespace polydem
