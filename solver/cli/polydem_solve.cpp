@@ -355,15 +355,10 @@ int main(int argc, char** argv) {
     // From here a signal must not kill the process between two files; before, nothing is on disk.
     install_signal_handlers();
     if (branching) {
+      const std::vector<fs::path> frames =
+          polydem::parent_frames(branch_origin.parent, static_cast<int>(checkpoint->run.frame_times.size()));
       polydem::prepare_output_directory(options.output_directory, options.overwrite);
-      try {
-        polydem::take_parent_frames(branch_origin.parent, options.output_directory,
-                                    static_cast<int>(checkpoint->run.frame_times.size()));
-      } catch (...) {
-        std::error_code ec;
-        fs::remove_all(options.output_directory, ec);  // nothing half made is left behind
-        throw;
-      }
+      polydem::take_parent_frames(frames, options.output_directory);
       options.resume = &*checkpoint;
       options.branch = &branch_origin;
       if (!quiet) {

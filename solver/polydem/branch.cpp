@@ -4,6 +4,7 @@
 #include <map>
 #include <system_error>
 
+#include "polydem/atomic_file.hpp"
 #include "polydem/error.hpp"
 #include "polydem/frame_writer.hpp"
 #include "polydem/output_contract.hpp"
@@ -58,20 +59,34 @@ void adapt_to_branch(Checkpoint& checkpoint, const Scene& branch) {
   std::fill(w.slow_time.begin(), w.slow_time.end(), 0.0);
 }
 
-void take_parent_frames(const std::filesystem::path& parent, const std::filesystem::path& directory,
-                        int count) {
-  namespace fs = std::filesystem;
+std::vector<std::filesystem::path> parent_frames(const std::filesystem::path& parent, int count) {
+  std::vector<std::filesystem::path> frames;
   for (int k = 0; k < count; ++k) {
     for (const std::string_view prefix : {contract::kParticlesPrefix, contract::kWallsPrefix}) {
-      const std::string name = FrameWriter::frame_name(prefix, k);
-      const fs::path from = parent / name, to = directory / name;
-      if (!fs::is_regular_file(from))
-        throw InputError(from.string() + ": missing: the parent's checkpoint lists " + std::to_string(count) +
-                         " frames, and a branch starts with them");
-      std::error_code ec;
-      fs::create_hard_link(from, to, ec);
-      if (ec) fs::copy_file(from, to, fs::copy_options::overwrite_existing);
+      frames.push_back(parent / FrameWriter::frame_name(prefix, k));
+      if (!std::filesystem::is_regular_file(frames.back()))
+        throw InputError(frames.back().string() + ": missing: the parent's checkpoint lists " +
+                         std::to_string(count) + " frames, and a branch starts with them");
     }
+  }
+  return frames;
+}
+
+void take_parent_frames(const std::vector<std::filesystem::path>& frames,
+                        const std::filesystem::path& directory) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> made;
+  for (const fs::path& from : frames) {
+    const fs::path to = directory / from.filename();
+    std::error_code ec;
+    fs::create_hard_link(from, to, ec);
+    if (ec) fs::copy_file(from, to, fs::copy_options::overwrite_existing, ec);
+    if (ec) {
+      const int error_number = ec.value();
+      for (const fs::path& p : made) fs::remove(p, ec);
+      throw OutputError(to, "cannot write", error_number);
+    }
+    made.push_back(to);
   }
 }
 

@@ -49,9 +49,13 @@ std::vector<std::string> branch_changes(const Checkpoint& checkpoint, const Scen
 // awake and its slow clock zero (a sleeping body would otherwise stay frozen, as nothing would wake it).
 void adapt_to_branch(Checkpoint& checkpoint, const Scene& branch);
 
-// Frames 0 .. count - 1 of the parent (particles_NNNNNN.vtu, walls_NNNNNN.vtu) into `directory`, as hard
-// links where the file system allows, else copies. Throws InputError naming a frame the parent lacks.
-void take_parent_frames(const std::filesystem::path& parent, const std::filesystem::path& directory,
-                        int count);
+// The parent's frames 0 .. count - 1 (particles_NNNNNN.vtu, walls_NNNNNN.vtu), checked to be on disk
+// (InputError naming the first missing one) before anything is written.
+std::vector<std::filesystem::path> parent_frames(const std::filesystem::path& parent, int count);
+
+// Those frames into `directory`, as hard links where the file system allows, else copies. On a failure
+// the ones already made are removed and OutputError names the file.
+void take_parent_frames(const std::vector<std::filesystem::path>& frames,
+                        const std::filesystem::path& directory);
 
 }  // namespace polydem

@@ -6,7 +6,7 @@
 //   parent and each changed key with both values.
 // - A key that made the state (the friction, the flow stop's idle time, the frame interval) is refused
 //   with exit 2, naming it, and no directory is made; so are a branch without --out, into its parent,
-//   from another scene file, and from a run without a checkpoint.
+//   from another scene file, from a run without a checkpoint, and from one missing a listed frame.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -154,6 +154,13 @@ TEST_F(BranchCli, UsageErrorsAreRefused) {
   other.insert(other.begin() + 1, std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design2.cfg");
   expect(other, "a branch runs its parent's scene file");
   EXPECT_FALSE(fs::exists(root_ / "other_scene"));
+  // A parent missing a frame its checkpoint lists: refused before anything is written.
+  const fs::path thin = root_ / "thin_parent";
+  fs::create_directories(thin);
+  for (const auto& e : fs::directory_iterator(parent()))
+    if (e.path().filename() != "particles_000003.vtu") fs::copy_file(e.path(), thin / e.path().filename());
+  expect(branch_arguments(thin, root_ / "from_thin"), "particles_000003.vtu: missing");
+  EXPECT_FALSE(fs::exists(root_ / "from_thin"));
 }
 
 // A branch with sleeping off wakes every body of a parent that slept (nothing would wake it otherwise),
