@@ -8,6 +8,8 @@
 #include <sstream>
 #include <type_traits>
 
+#include <nlohmann/json.hpp>
+
 #include "polydem/atomic_file.hpp"
 #include "polydem/error.hpp"
 
@@ -260,7 +262,7 @@ struct Layout {
     io(ar, r.steps), io(ar, r.body_steps), io(ar, r.wall_seconds), io(ar, r.cpu_seconds);
     io(ar, r.last_discharge_time), io(ar, r.discharged_so_far), io(ar, r.idle_energy), io(ar, r.bed);
     io(ar, r.timeline), io(ar, r.started_at_utc), io(ar, r.resumes);
-    io(ar, r.position_snapshots), io(ar, r.next_snapshot_time);
+    io(ar, r.position_snapshots), io(ar, r.next_snapshot_time), io(ar, r.branched_from);
   }
 
   template <class Ar>
@@ -436,6 +438,9 @@ void check_checkpoint_state(const Checkpoint& c, const Scene& scene, const std::
     }
   });
   if (!std::isfinite(w.time) || w.step < 0) bad("time " + std::to_string(w.time));
+  // A branch's record is JSON text that run.json takes over as it is.
+  if (!c.run.branched_from.empty() && !nlohmann::json::accept(c.run.branched_from))
+    bad("its branch record (branched_from) is not JSON");
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (const Wall& wall : scene.walls) {
     for (const Vec3& v : wall.vertices) {

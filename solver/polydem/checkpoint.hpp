@@ -38,7 +38,7 @@ namespace polydem {
 // Bump it with any change to what an io() function writes: a reader of another layout would otherwise
 // call the file malformed, or misread it. 2: the stage profile's posed_polyhedron_steps (2657640). 3: the
 // flow stop's position snapshots.
-inline constexpr std::uint32_t kCheckpointFormatVersion = 3;
+inline constexpr std::uint32_t kCheckpointFormatVersion = 4;
 
 // Who wrote a checkpoint, and from what input: compared on resume, and how the CLI reloads the scene.
 struct CheckpointOrigin {
@@ -69,6 +69,9 @@ struct RunBookkeeping {
   std::vector<FrameTiming> timeline;
   std::string started_at_utc;
   std::int64_t resumes = 0;  // how often the run has been resumed before this checkpoint was written
+  // A branch's "branched_from" record (run.json, branch.hpp) as JSON text, so a resumed branch keeps it;
+  // empty for a run that is not a branch.
+  std::string branched_from;
 };
 
 // Where the neighbour lists of a solver were last built: call observe() once the solver is made (or

@@ -490,6 +490,7 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
     prior_cpu = r.cpu_seconds;
     if (options.branch == nullptr) {
       provenance.started_at = r.started_at_utc;
+      if (!r.branched_from.empty()) provenance.branched_from = Json::parse(r.branched_from);
       resumes = r.resumes + 1;
       provenance.resumed = Json{{"count", resumes},
                                 {"from_step", solver.world().step},
@@ -542,6 +543,7 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
     r.bed = summary.bed;
     r.timeline = summary.timeline;
     r.started_at_utc = provenance.started_at;
+    r.branched_from = provenance.branched_from.is_null() ? std::string() : provenance.branched_from.dump();
     r.resumes = resumes;
     write_checkpoint(dir / contract::kCheckpointName,
                      encode_checkpoint(origin, solver, neighbours.basis(), r));

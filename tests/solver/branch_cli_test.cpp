@@ -4,6 +4,7 @@
 // - With branchable keys changed (sleeping on, a later end time) it runs on from the parent's state: the
 //   mass.csv rows up to the branch point and the frames before it are the parent's, run.json records the
 //   parent and each changed key with both values.
+// - A branch stopped and resumed keeps its record and ends as the branch that was not stopped.
 // - A key that made the state (the friction, the flow stop's idle time, the frame interval) is refused
 //   with exit 2, naming it, and no directory is made; so are a branch without --out, into its parent,
 //   from another scene file, from a run without a checkpoint, and from one missing a listed frame.
@@ -123,6 +124,35 @@ TEST_F(BranchCli, ChangedKeysRunOnFromTheParentsStateAndAreRecorded) {
   const std::vector<std::string> frames = frames_listed(dir / "particles.pvd");
   EXPECT_EQ(static_cast<int>(frames.size()), b.at("frames").get<int>());
   EXPECT_TRUE(read_text(dir / frames[10]) == read_text(parent() / frames[10])) << "frame 10";
+}
+
+// A branch stopped by SIGTERM and resumed keeps its branch record (the checkpoint carries it) and ends
+// as the branch that was not stopped.
+TEST_F(BranchCli, AResumedBranchKeepsItsRecordAndEndsAsTheUninterruptedBranch) {
+  const std::vector<std::string> changes = {"--set", "world.sleep=on", "--end-time", "0.5"};
+  const auto [code, text] = branch("whole", changes);
+  ASSERT_EQ(code, 0) << text;
+  const fs::path dir = root_ / "stopped";
+  SolveProcess p;
+  p.start(branch_arguments(parent(), dir, changes), "/dev/null", root_ / "stopped.err");
+  const int parent_frames = json(parent()).at("frames").get<int>();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (std::chrono::steady_clock::now() < deadline && p.running()) {
+    const std::string t = read_text(dir / "run.json");
+    if (!t.empty() && Json::parse(t).at("frames").get<int>() >= parent_frames + 40 &&
+        Json::parse(t).contains("checkpoint"))
+      break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_EQ(WEXITSTATUS(p.stop(SIGTERM)), 143) << read_text(root_ / "stopped.err");
+  ASSERT_EQ(run_solve({POLYDEM_SOLVE_BIN, "--resume", dir.string(), "--threads", "1"}, root_ / "resumed.err"),
+            0)
+      << read_text(root_ / "resumed.err");
+  const Json resumed = json(dir), whole = json(root_ / "whole");
+  EXPECT_EQ(resumed.at("state_hash"), whole.at("state_hash"));
+  EXPECT_EQ(resumed.at("branched_from"), whole.at("branched_from"));
+  EXPECT_EQ(resumed.at("resumed").at("count"), 1);
+  EXPECT_TRUE(read_text(dir / "mass.csv") == read_text(root_ / "whole" / "mass.csv"));
 }
 
 TEST_F(BranchCli, AKeyThatMadeTheStateIsRefusedAndNothingIsWritten) {

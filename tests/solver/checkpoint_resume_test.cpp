@@ -276,3 +276,43 @@ TEST(CheckpointState, AnAngularMomentumThatWouldOverflowTheTurnIsRefused) {
 
 }  // namespace
 }  // namespace polydem
+
+namespace polydem {
+namespace {
+
+// The fuzz target checkpoint_file starts from the seeds in fuzz/corpus/checkpoint_file/: written in an
+// older format they would all stop at the version check and the campaign would test nothing past it.
+// So every whole seed must decode in this binary's format and fit the scene it was written for (the
+// fuzz harness's design-1 scenes), and the two reproducers must still reach their refusals.
+TEST(CheckpointFuzzSeeds, AreOfThisFormatAndFitTheirScenes) {
+  const std::string dir = std::string(POLYDEM_SOURCE_DIR) + "/fuzz/corpus/checkpoint_file/";
+  std::vector<Scene> scenes;
+  for (const std::string shape : {"sphere", "ps3"})
+    scenes.push_back(
+        load_scene(std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design1.cfg",
+                   {"fill.mass=0.05", "hopper.gate_open_start=5", "hopper.gate_open_end=5.1",
+                    "stop.enabled=false", "output.frame_interval=0.05", "output.mass_interval=0.01",
+                    "output.checkpoint_interval=0", "particles.shape=" + shape}));
+  auto scene_of = [&](const Checkpoint& c) -> const Scene* {
+    for (const Scene& s : scenes)
+      if (s.input_hash == c.origin.scene_hash) return &s;
+    return nullptr;
+  };
+  for (const char* name : {"spheres_settling.bin", "cubes_settling_0.22s.bin", "cubes_settling_0.52s.bin"}) {
+    SCOPED_TRACE(name);
+    const Checkpoint c = read_checkpoint(dir + name);
+    const Scene* scene = scene_of(c);
+    ASSERT_NE(scene, nullptr) << "written for a scene the harness does not load (remake it: fuzz/README.md)";
+    EXPECT_NO_THROW(check_checkpoint_state(c, *scene, name));
+  }
+  for (const char* name : {"ubsan-nan-neighbour-basis.bin", "ubsan-nan-turn-vertex-minus-one.bin"}) {
+    SCOPED_TRACE(name);
+    const Checkpoint c = read_checkpoint(dir + name);  // decodes: the refusal comes later
+    const Scene* scene = scene_of(c);
+    ASSERT_NE(scene, nullptr);
+    EXPECT_THROW(check_checkpoint_state(c, *scene, name), InputError);
+  }
+}
+
+}  // namespace
+}  // namespace polydem
