@@ -126,9 +126,9 @@ Checkpoints: checkpoint.bin in the run directory, every output.checkpoint_interv
 replace those and must give the same scene. A checkpoint of another scene or binary, or a damaged one, is
 refused (exit 2).
 
-Branches: --branch starts a new run in --out from the checkpoint of the run in RUN_DIR (finished runs
-keep none; a running or stopped one does), with the parent's scene and overrides and the --set given on
-top. Only keys that act from the branch point on may change (--list-keys marks them: the end time,
+Branches: --branch starts a new run in --out from the checkpoint of the run in RUN_DIR (a running or
+stopped run's checkpoint.bin, a finished run's final_state.bin), with the parent's scene and overrides
+and the --set given on top. Only keys that act from the branch point on may change (--list-keys marks them: the end time,
 sleeping, the flow-stop switch and thresholds, the checkpoint interval); the new directory starts with
 the parent's frames and mass.csv rows, and run.json records the parent under "branched_from".
 
@@ -283,11 +283,15 @@ int main(int argc, char** argv) {
     polydem::BranchOrigin branch_origin;
     if (branching) {
       branch_origin.parent = fs::absolute(vm["branch"].as<std::string>()).lexically_normal();
+      // A running or stopped run's checkpoint, else a finished run's final state.
       checkpoint_file = branch_origin.parent / polydem::contract::kCheckpointName;
       if (!fs::exists(checkpoint_file))
-        throw polydem::InputError(checkpoint_file.string() +
-                                  ": no checkpoint to branch from (a finished run keeps none; a running or "
-                                  "stopped one writes one every output.checkpoint_interval s of wall time)");
+        checkpoint_file = branch_origin.parent / polydem::contract::kFinalStateName;
+      if (!fs::exists(checkpoint_file))
+        throw polydem::InputError(branch_origin.parent.string() +
+                                  ": no checkpoint.bin or final_state.bin to branch from (a running or "
+                                  "stopped run writes its checkpoint every output.checkpoint_interval s of "
+                                  "wall time, a finished run its final state)");
       std::error_code ec;
       if (fs::equivalent(options.output_directory, branch_origin.parent, ec))
         throw polydem::InputError("--out " + options.output_directory.string() +

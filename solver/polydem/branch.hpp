@@ -7,8 +7,8 @@
 // letting the dead zones of a 15 kg cube bed sleep change what is left in the hopper; would the flow
 // stop hold if the run went on to 20 s. Asked with two runs from t = 0, the answer costs two whole runs
 // and mixes the change with everything that differs before it. A branch answers it from one state: the
-// parent's checkpoint, continued under the changed keys, so the branch and the parent (continued by
-// --resume) differ only by the change from the branch point on.
+// parent's checkpoint (or a finished parent's final_state.bin), continued under the changed keys, so
+// the branch and the parent (continued by --resume) differ only by the change from the branch point on.
 //
 // What may change is a property of the key, marked in the one scene-key table (scene_loader.cpp,
 // `branchable`; --list-keys says so): keys that act only on what happens next (the end time, sleeping,

@@ -63,6 +63,9 @@ inline constexpr std::string_view kPvdName = "run.pvd";
 inline constexpr std::string_view kMassCsvName = "mass.csv";
 inline constexpr std::string_view kRunJsonName = "run.json";
 inline constexpr std::string_view kCheckpointName = "checkpoint.bin";
+// A finished run's last state in the checkpoint format: not for --resume (the run has ended) but for
+// --branch, to go on from it with keys changed (a later end time, the flow stop off).
+inline constexpr std::string_view kFinalStateName = "final_state.bin";
 inline constexpr std::string_view kParticlesPrefix = "particles_";
 inline constexpr std::string_view kWallsPrefix = "walls_";
 

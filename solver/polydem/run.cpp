@@ -46,6 +46,7 @@ bool is_run_file(const fs::path& p) {
   return name == contract::kPvdName || name == FrameWriter::kParticlesPvdName ||
          name == FrameWriter::kWallsPvdName || name == contract::kMassCsvName ||
          name == contract::kRunJsonName || name == contract::kCheckpointName ||
+         name == contract::kFinalStateName ||
          ((starts(contract::kParticlesPrefix) || starts(contract::kWallsPrefix)) && p.extension() == ".vtu");
 }
 
@@ -524,8 +525,8 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
   const double checkpoint_every = scene.output.checkpoint_interval;
   auto last_checkpoint = start;
   std::int64_t checkpoint_step = -1;
-  auto save_checkpoint = [&] {
-    StageTimer t(solver.profile().output);
+  // The state with the driver's bookkeeping, in the checkpoint format.
+  auto encode_state = [&] {
     RunBookkeeping r;
     r.frame_times = frames.times();
     r.last_frame_step = last_frame_step;
@@ -545,8 +546,11 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
     r.started_at_utc = provenance.started_at;
     r.branched_from = provenance.branched_from.is_null() ? std::string() : provenance.branched_from.dump();
     r.resumes = resumes;
-    write_checkpoint(dir / contract::kCheckpointName,
-                     encode_checkpoint(origin, solver, neighbours.basis(), r));
+    return encode_checkpoint(origin, solver, neighbours.basis(), r);
+  };
+  auto save_checkpoint = [&] {
+    StageTimer t(solver.profile().output);
+    write_checkpoint(dir / contract::kCheckpointName, encode_state());
     last_checkpoint = clock::now();
     checkpoint_step = solver.world().step;
     provenance.checkpoint = Json{{"file", contract::kCheckpointName},
@@ -721,8 +725,14 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
       finish("interrupted", "");
       return summary;
     }
-    // A finished run cannot be resumed: its checkpoint goes, after run.json says "finished" (a kill in
-    // between leaves a checkpoint that --resume refuses to use).
+    // A finished run keeps its last state for --branch (final_state.bin, written before its mass row
+    // and run.json, as a stopped run's checkpoint is, so a branch writes the regular series on). It
+    // cannot be resumed: its checkpoint goes, after run.json says "finished" (a kill in between leaves a
+    // checkpoint that --resume refuses to use).
+    {
+      StageTimer t(solver.profile().output);
+      write_checkpoint(dir / contract::kFinalStateName, encode_state());
+    }
     provenance.checkpoint = nullptr;
     finish("finished", "");
     std::error_code ignored;

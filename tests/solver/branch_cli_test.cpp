@@ -10,6 +10,8 @@
 //   from another scene file, from a run without a checkpoint, and from one missing a listed frame.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "polydem/branch.hpp"
@@ -155,6 +157,27 @@ TEST_F(BranchCli, AResumedBranchKeepsItsRecordAndEndsAsTheUninterruptedBranch) {
   EXPECT_TRUE(read_text(dir / "mass.csv") == read_text(root_ / "whole" / "mass.csv"));
 }
 
+// A finished run keeps its final state: a branch of the 0.4 s run to 0.5 s ends as a run made to 0.5 s
+// from the start.
+TEST_F(BranchCli, AFinishedRunGoesOnFromItsFinalState) {
+  ASSERT_TRUE(fs::exists(reference() / "final_state.bin"));
+  EXPECT_FALSE(fs::exists(reference() / "checkpoint.bin"));
+  std::vector<std::string> direct = small_checkpointed_run(root_ / "direct", 1);
+  *(std::find(direct.begin(), direct.end(), "--end-time") + 1) = "0.5";
+  ASSERT_EQ(run_solve(direct, root_ / "direct.err"), 0) << read_text(root_ / "direct.err");
+  ASSERT_EQ(
+      run_solve(branch_arguments(reference(), root_ / "longer", {"--end-time", "0.5"}), root_ / "longer.err"),
+      0)
+      << read_text(root_ / "longer.err");
+  const Json b = json(root_ / "longer"), d = json(root_ / "direct");
+  EXPECT_EQ(b.at("state_hash"), d.at("state_hash"));
+  EXPECT_EQ(b.at("steps"), d.at("steps"));
+  EXPECT_EQ(b.at("branched_from").at("changed"), Json{"time.end_time: 0.4 -> 0.5"});
+  for (const char* file : {"run.pvd", "mass.csv"})
+    EXPECT_TRUE(read_text(root_ / "longer" / file) == read_text(root_ / "direct" / file))
+        << file << " differs";
+}
+
 TEST_F(BranchCli, AKeyThatMadeTheStateIsRefusedAndNothingIsWritten) {
   for (const std::vector<std::string>& extra : {std::vector<std::string>{"--set", "particles.friction=0.4"},
                                                 std::vector<std::string>{"--set", "stop.idle_time=2"},
@@ -179,7 +202,9 @@ TEST_F(BranchCli, UsageErrorsAreRefused) {
   expect({POLYDEM_SOLVE_BIN, "--branch", parent().string(), "--resume", parent().string(), "--out", "x"},
          "and not --resume");
   expect(branch_arguments(parent(), parent()), "not its parent's");
-  expect(branch_arguments(reference(), root_ / "from_finished"), "no checkpoint to branch from");
+  fs::create_directories(root_ / "not_a_run");
+  expect(branch_arguments(root_ / "not_a_run", root_ / "from_nothing"),
+         "no checkpoint.bin or final_state.bin");
   std::vector<std::string> other = branch_arguments(parent(), root_ / "other_scene");
   other.insert(other.begin() + 1, std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design2.cfg");
   expect(other, "a branch runs its parent's scene file");

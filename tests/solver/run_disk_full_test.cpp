@@ -97,7 +97,10 @@ TEST_F(RunDiskFull, AFileOverTheLimitIsExit74NamingItAndLeavesWholeFiles) {
   ASSERT_EQ(solve(reference, 0), 0) << err();
   std::uintmax_t largest_other = 0;
   for (const auto& entry : fs::directory_iterator(reference)) {
-    if (entry.path().filename() != "mass.csv") largest_other = std::max(largest_other, entry.file_size());
+    // final_state.bin (a copy of the state and of mass.csv's rows) is written only at the end, which
+    // the limited run does not reach.
+    if (entry.path().filename() != "mass.csv" && entry.path().filename() != "final_state.bin")
+      largest_other = std::max(largest_other, entry.file_size());
   }
   const std::uintmax_t mass_csv = fs::file_size(reference / "mass.csv");
   const rlim_t limit = 2 * largest_other;
