@@ -46,14 +46,7 @@ class BranchCli : public ::testing::Test {
     // The parent: the same run stopped by SIGTERM after 20 frames, which leaves its checkpoint.
     SolveProcess p;
     p.start(run_arguments(root_ / "parent"), "/dev/null", root_ / "parent.err");
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-    while (std::chrono::steady_clock::now() < deadline && p.running()) {
-      const std::string text = read_text(root_ / "parent" / "run.json");
-      if (!text.empty() && fs::exists(root_ / "parent" / "checkpoint.bin") &&
-          Json::parse(text).at("frames").get<int>() >= 20)
-        break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
+    wait_for_checkpoint(p, root_ / "parent", 20);  // SetUp checks the exit: 143, stopped by SIGTERM
     parent_status_ = p.stop(SIGTERM);
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
@@ -138,14 +131,7 @@ TEST_F(BranchCli, AResumedBranchKeepsItsRecordAndEndsAsTheUninterruptedBranch) {
   SolveProcess p;
   p.start(branch_arguments(parent(), dir, changes), "/dev/null", root_ / "stopped.err");
   const int parent_frames = json(parent()).at("frames").get<int>();
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (std::chrono::steady_clock::now() < deadline && p.running()) {
-    const std::string t = read_text(dir / "run.json");
-    if (!t.empty() && Json::parse(t).at("frames").get<int>() >= parent_frames + 40 &&
-        Json::parse(t).contains("checkpoint"))
-      break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
+  ASSERT_TRUE(wait_for_checkpoint(p, dir, parent_frames + 40)) << read_text(root_ / "stopped.err");
   ASSERT_EQ(WEXITSTATUS(p.stop(SIGTERM)), 143) << read_text(root_ / "stopped.err");
   ASSERT_EQ(run_solve({POLYDEM_SOLVE_BIN, "--resume", dir.string(), "--threads", "1"}, root_ / "resumed.err"),
             0)

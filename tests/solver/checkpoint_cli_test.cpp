@@ -59,16 +59,8 @@ class CheckpointCli : public ::testing::Test {
 
   // Waits until the run has a checkpoint and at least `frames` frames.
   void wait_for(SolveProcess& p, int frames) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-    while (std::chrono::steady_clock::now() < deadline) {
-      const std::string text = read_text(run_dir() / "run.json");
-      if (!text.empty() && fs::exists(run_dir() / "checkpoint.bin") &&
-          Json::parse(text).at("frames").get<int>() >= frames)
-        return;
-      ASSERT_TRUE(p.running()) << "polydem-solve ended early: " << p.errors();
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    FAIL() << "no checkpoint within 120 s";
+    ASSERT_TRUE(wait_for_checkpoint(p, run_dir(), frames))
+        << "no checkpoint and " << frames << " frames within 120 s: " << p.errors();
   }
 
   // Resumes the run and compares everything with the uninterrupted reference; returns the hash.

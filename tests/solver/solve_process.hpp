@@ -16,6 +16,8 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace polydem::test {
 
 inline std::string read_text(const std::filesystem::path& file) {
@@ -97,6 +99,20 @@ class SolveProcess {
   int status_ = 0;
   std::filesystem::path err_file_;
 };
+
+// Waits until the run in `dir` has written checkpoint.bin and run.json lists at least `frames` frames;
+// false when the process ended first or two minutes passed.
+inline bool wait_for_checkpoint(SolveProcess& p, const std::filesystem::path& dir, int frames) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (std::chrono::steady_clock::now() < deadline && p.running()) {
+    const std::string text = read_text(dir / "run.json");
+    if (!text.empty() && std::filesystem::exists(dir / "checkpoint.bin") &&
+        nlohmann::json::parse(text).at("frames").get<int>() >= frames)
+      return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return false;
+}
 
 // The command prefix that runs a program under strace, killed by SIGKILL at its k-th rename(2) exactly.
 inline std::vector<std::string> killed_at_rename(int k) {
