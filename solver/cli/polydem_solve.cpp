@@ -128,9 +128,10 @@ refused (exit 2).
 
 Branches: --branch starts a new run in --out from the checkpoint of the run in RUN_DIR (a running or
 stopped run's checkpoint.bin, a finished run's final_state.bin), with the parent's scene and overrides
-and the --set given on top. Only keys that act from the branch point on may change (--list-keys marks them: the end time,
-sleeping, the flow-stop switch and thresholds, the checkpoint interval); the new directory starts with
-the parent's frames and mass.csv rows, and run.json records the parent under "branched_from".
+and the --set given on top. Only keys that act from the branch point on may change (--list-keys marks
+them: the end time, sleeping, the flow-stop switch and thresholds, the checkpoint interval); the new
+directory starts with the parent's frames and mass.csv rows, and run.json records the parent under
+"branched_from".
 
 Exit codes:
   0   success
@@ -280,20 +281,13 @@ int main(int argc, char** argv) {
   try {
     std::optional<polydem::Checkpoint> checkpoint;
     fs::path checkpoint_file = options.output_directory / polydem::contract::kCheckpointName;
+    fs::path branch_parent;
     polydem::BranchOrigin branch_origin;
     if (branching) {
-      branch_origin.parent = fs::absolute(vm["branch"].as<std::string>()).lexically_normal();
-      // A running or stopped run's checkpoint, else a finished run's final state.
-      checkpoint_file = branch_origin.parent / polydem::contract::kCheckpointName;
-      if (!fs::exists(checkpoint_file))
-        checkpoint_file = branch_origin.parent / polydem::contract::kFinalStateName;
-      if (!fs::exists(checkpoint_file))
-        throw polydem::InputError(branch_origin.parent.string() +
-                                  ": no checkpoint.bin or final_state.bin to branch from (a running or "
-                                  "stopped run writes its checkpoint every output.checkpoint_interval s of "
-                                  "wall time, a finished run its final state)");
+      branch_parent = fs::absolute(vm["branch"].as<std::string>()).lexically_normal();
+      checkpoint_file = polydem::branch_source(branch_parent);
       std::error_code ec;
-      if (fs::equivalent(options.output_directory, branch_origin.parent, ec))
+      if (fs::equivalent(options.output_directory, branch_parent, ec))
         throw polydem::InputError("--out " + options.output_directory.string() +
                                   ": a branch writes a new run directory, not its parent's");
       checkpoint = polydem::read_checkpoint(checkpoint_file);
@@ -331,22 +325,14 @@ int main(int argc, char** argv) {
                 << std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count()
                 << " s\n";
     if (checkpoint && branching) {
-      const polydem::CheckpointOrigin& o = checkpoint->origin;
-      const polydem::Scene parent = polydem::load_scene(o.scene_file, o.overrides);
-      branch_origin.changed = polydem::branch_changes(*checkpoint, parent, scene, checkpoint_file.string());
-      branch_origin.step = checkpoint->world.step;
-      branch_origin.time = checkpoint->world.time;
-      branch_origin.parent_scene_file = o.scene_file;
-      branch_origin.parent_overrides = o.overrides;
-      branch_origin.parent_binary_hash = o.binary_hash;
-      branch_origin.parent_cpu_seconds = checkpoint->run.cpu_seconds;
-      branch_origin.parent_wall_seconds = checkpoint->run.wall_seconds;
+      branch_origin = polydem::check_branch(*checkpoint, branch_parent, scene, checkpoint_file.string());
       polydem::adapt_to_branch(*checkpoint, scene);
+      const polydem::CheckpointOrigin& o = checkpoint->origin;
       if (!quiet && o.binary_hash != polydem::binary_hash())
         std::cerr << "polydem-solve: the parent's checkpoint was written by another binary (hash "
                   << o.binary_hash << ", git " << o.git_commit
-                  << "): the branch is a new run of this one, not a bitwise "
-                  << "continuation of the parent (run.json records both)\n";
+                  << "): the branch is a run of this one from the parent's state, the same as the parent "
+                  << "only where the arithmetic is (run.json records both)\n";
     } else if (checkpoint) {
       polydem::check_checkpoint(*checkpoint, polydem::current_origin(scene, options.scene_file, overrides),
                                 scene, checkpoint_file.string());

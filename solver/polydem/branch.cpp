@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <set>
 #include <system_error>
 
 #include "polydem/atomic_file.hpp"
@@ -12,8 +13,21 @@
 
 namespace polydem {
 
-std::vector<std::string> branch_changes(const Checkpoint& checkpoint, const Scene& parent,
-                                        const Scene& branch, const std::string& label) {
+std::filesystem::path branch_source(const std::filesystem::path& parent) {
+  for (const std::string_view name : {contract::kCheckpointName, contract::kFinalStateName}) {
+    const std::filesystem::path file = parent / name;
+    if (std::filesystem::exists(file)) return file;
+  }
+  throw InputError(parent.string() +
+                   ": no checkpoint.bin or final_state.bin to branch from (a running or stopped run writes "
+                   "its checkpoint every output.checkpoint_interval s of wall time, a finished run its final "
+                   "state)");
+}
+
+BranchOrigin check_branch(const Checkpoint& checkpoint, const std::filesystem::path& parent_dir,
+                          const Scene& branch, const std::string& label) {
+  const CheckpointOrigin& o = checkpoint.origin;
+  const Scene parent = load_scene(o.scene_file, o.overrides);
   if (parent.input_hash != checkpoint.origin.scene_hash)
     throw InputError(label +
                      ": the parent's scene is no longer the one its checkpoint was written with (input "
@@ -27,10 +41,9 @@ std::vector<std::string> branch_changes(const Checkpoint& checkpoint, const Scen
     return it == m.end() ? std::string("(absent)") : it->second;
   };
   std::vector<std::string> changed, refused;
-  std::map<std::string, bool> seen;
+  std::set<std::string> seen;
   auto consider = [&](const std::string& key, bool branchable) {
-    if (seen[key]) return;
-    seen[key] = true;
+    if (!seen.insert(key).second) return;
     const std::string was = value(before, key), now = value(after, key);
     if (was == now) return;
     (branchable ? changed : refused).push_back(key + ": " + was + " -> " + now);
@@ -49,7 +62,17 @@ std::vector<std::string> branch_changes(const Checkpoint& checkpoint, const Scen
                      "), not " + list + "; start a new run for that");
   }
   check_checkpoint_state(checkpoint, branch, label);
-  return changed;
+  BranchOrigin origin;
+  origin.parent = parent_dir;
+  origin.step = checkpoint.world.step;
+  origin.time = checkpoint.world.time;
+  origin.parent_scene_file = o.scene_file;
+  origin.parent_overrides = o.overrides;
+  origin.parent_binary_hash = o.binary_hash;
+  origin.parent_cpu_seconds = checkpoint.run.cpu_seconds;
+  origin.parent_wall_seconds = checkpoint.run.wall_seconds;
+  origin.changed = std::move(changed);
+  return origin;
 }
 
 void adapt_to_branch(Checkpoint& checkpoint, const Scene& branch) {

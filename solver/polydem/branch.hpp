@@ -37,13 +37,18 @@
 
 namespace polydem {
 
-// The changed keys of `branch` against `parent` (the parent's scene loaded again from the file and
-// overrides its checkpoint recorded), "key: parent value -> branch value" in key-table order. Throws
-// InputError (naming `label`) when the parent's files are no longer those of the checkpoint (input
-// hash), when a changed key is not branchable (naming every such key), or when the state does not fit
-// the branch's scene (check_checkpoint_state).
-std::vector<std::string> branch_changes(const Checkpoint& checkpoint, const Scene& parent,
-                                        const Scene& branch, const std::string& label);
+// The file a branch of the run in `parent` starts from: its checkpoint.bin (a running or stopped run),
+// else its final_state.bin (a finished one). Throws InputError when it has neither.
+std::filesystem::path branch_source(const std::filesystem::path& parent);
+
+// The branch's record (run.hpp, BranchOrigin) of `checkpoint`, read from the run in `parent`, for the
+// scene `branch`: where it leaves the parent, and each changed key, "key: parent value -> branch
+// value" in key-table order, against the parent's scene loaded again from the file and overrides the
+// checkpoint recorded. Throws InputError (naming `label`) when the parent's files are no longer those
+// of the checkpoint (input hash), when a changed key is not branchable (naming every such key), or when
+// the state does not fit the branch's scene (check_checkpoint_state).
+BranchOrigin check_branch(const Checkpoint& checkpoint, const std::filesystem::path& parent,
+                          const Scene& branch, const std::string& label);
 
 // Fits the checkpoint's state to the branch's scene: with sleeping off in the branch, every body is
 // awake and its slow clock zero (a sleeping body would otherwise stay frozen, as nothing would wake it).
