@@ -725,10 +725,10 @@ RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
       finish("interrupted", "");
       return summary;
     }
-    // A finished run keeps its last state for --branch (final_state.bin, written before its mass row
-    // and run.json, as a stopped run's checkpoint is, so a branch writes the regular series on). It
-    // cannot be resumed: its checkpoint goes, after run.json says "finished" (a kill in between leaves a
-    // checkpoint that --resume refuses to use).
+    // A finished run keeps its last state for --branch (final_state.bin: the frames and mass rows
+    // written so far, the stop's own frame among them; finish may still add a last mass row, which a
+    // branch then writes again on its own schedule). It cannot be resumed: its checkpoint goes, after
+    // run.json says "finished" (a kill in between leaves a checkpoint that --resume refuses to use).
     {
       StageTimer t(solver.profile().output);
       write_checkpoint(dir / contract::kFinalStateName, encode_state());
