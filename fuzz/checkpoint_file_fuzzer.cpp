@@ -5,7 +5,7 @@
 // the parser and the state checks instead of stopping at the checksum. The binary and scene-hash checks
 // of check_checkpoint are left out: the seeds were written by polydem-solve, not by this executable.
 //
-// The scenes are design 1 of the source tree with the overrides below; the seeds in
+// The scenes are design 1 of the source tree with the overrides of checkpoint_seed_scenes.hpp; the seeds in
 // corpus/checkpoint_file/ are checkpoints of these scenes (fuzz/README.md says how they were made), and a
 // checkpoint is checked against the scene whose input hash it records (spheres when none matches).
 #include <cstddef>
@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "checkpoint_seed_scenes.hpp"
 #include "fuzz_input.hpp"
 #include "polydem/checkpoint.hpp"
 #include "polydem/error.hpp"
@@ -27,23 +28,7 @@ namespace {
 using namespace polydem;
 
 const std::vector<Scene>& scenes() {
-  static const std::vector<Scene> loaded = [] {
-    // A few bodies settling on the closed gate: pairs, wall springs and prism planes in the state.
-    const std::vector<std::string> common = {"fill.mass=0.05",
-                                             "hopper.gate_open_start=5",
-                                             "hopper.gate_open_end=5.1",
-                                             "stop.enabled=false",
-                                             "output.frame_interval=0.05",
-                                             "output.mass_interval=0.01",
-                                             "output.checkpoint_interval=0"};
-    std::vector<Scene> out;
-    for (const std::string shape : {"sphere", "ps3"}) {
-      std::vector<std::string> overrides = common;
-      overrides.push_back("particles.shape=" + shape);
-      out.push_back(load_scene(std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design1.cfg", overrides));
-    }
-    return out;
-  }();
+  static const std::vector<Scene> loaded = fuzz::checkpoint_seed_scenes(POLYDEM_SOURCE_DIR);
   return loaded;
 }
 

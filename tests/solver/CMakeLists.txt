@@ -10,6 +10,10 @@ foreach(name IN LISTS POLYDEM_SOLVER_TESTS)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE polydem GTest::gtest_main VTK::CommonCore VTK::CommonDataModel VTK::IOXML
                         VTK::IOGeometry)
+  if(name STREQUAL "checkpoint_resume_test")
+    # The fuzz seeds' scenes, from the harness's own list (fuzz/checkpoint_seed_scenes.hpp).
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
+  endif()
   if(name STREQUAL "cluster_shape_test")
     target_link_libraries(${name} PRIVATE polydem-sphere-fit)  # the generator of the templates (tools/)
   endif()

@@ -12,6 +12,7 @@
 #include <iostream>
 #include <string>
 
+#include "checkpoint_seed_scenes.hpp"
 #include "polydem/checkpoint.hpp"
 #include "polydem/error.hpp"
 #include "test_scenes.hpp"
@@ -286,13 +287,7 @@ namespace {
 // fuzz harness's design-1 scenes), and the two reproducers must still reach their refusals.
 TEST(CheckpointFuzzSeeds, AreOfThisFormatAndFitTheirScenes) {
   const std::string dir = std::string(POLYDEM_SOURCE_DIR) + "/fuzz/corpus/checkpoint_file/";
-  std::vector<Scene> scenes;
-  for (const std::string shape : {"sphere", "ps3"})
-    scenes.push_back(
-        load_scene(std::string(POLYDEM_SOURCE_DIR) + "/hoppers/design1.cfg",
-                   {"fill.mass=0.05", "hopper.gate_open_start=5", "hopper.gate_open_end=5.1",
-                    "stop.enabled=false", "output.frame_interval=0.05", "output.mass_interval=0.01",
-                    "output.checkpoint_interval=0", "particles.shape=" + shape}));
+  const std::vector<Scene> scenes = fuzz::checkpoint_seed_scenes(POLYDEM_SOURCE_DIR);
   auto scene_of = [&](const Checkpoint& c) -> const Scene* {
     for (const Scene& s : scenes)
       if (s.input_hash == c.origin.scene_hash) return &s;
