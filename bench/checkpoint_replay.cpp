@@ -1,5 +1,5 @@
 // bench-checkpoint-replay: the cost of a real study state. Loads a run's checkpoint.bin (written by any
-// polydem binary of the same checkpoint format), restores the solver at that state and takes a fixed
+// polydem binary, in a checkpoint format this one reads), restores the solver at that state and takes a fixed
 // number of steps with no output, then prints the time, the stage profile of those steps, the cost per
 // touching contact of each pair kind, and the final state hash.
 //

@@ -39,6 +39,8 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Quat) == 4 * sizeof(d
 class Encoder {
  public:
   static constexpr bool kReading = false;
+  // The layout written: always this binary's.
+  static std::uint32_t format() { return kCheckpointFormatVersion; }
   // An empty array's data() may be null, which memcpy and append must not see even for 0 bytes.
   void bytes(void* data, std::size_t n) {
     if (n != 0) out_.append(static_cast<const char*>(data), n);
@@ -62,7 +64,10 @@ class Encoder {
 class Decoder {
  public:
   static constexpr bool kReading = true;
-  Decoder(std::string_view data, const std::string& label) : data_(data), label_(label) {}
+  Decoder(std::string_view data, const std::string& label, std::uint32_t format)
+      : data_(data), label_(label), format_(format) {}
+  // The layout being read: this binary's, or an older one it still reads (kOldestReadableFormat).
+  std::uint32_t format() const { return format_; }
   void bytes(void* data, std::size_t n) {
     if (n == 0) return;  // data may be null (an empty array)
     if (n > data_.size() - at_) fail("ends early");
@@ -97,6 +102,7 @@ class Decoder {
   std::string_view data_;
   std::size_t at_ = 0;
   std::string label_;
+  std::uint32_t format_;
   std::string section_ = "first";
 };
 
@@ -262,7 +268,9 @@ struct Layout {
     io(ar, r.steps), io(ar, r.body_steps), io(ar, r.wall_seconds), io(ar, r.cpu_seconds);
     io(ar, r.last_discharge_time), io(ar, r.discharged_so_far), io(ar, r.idle_energy), io(ar, r.bed);
     io(ar, r.timeline), io(ar, r.started_at_utc), io(ar, r.resumes);
-    io(ar, r.position_snapshots), io(ar, r.next_snapshot_time), io(ar, r.branched_from);
+    io(ar, r.position_snapshots), io(ar, r.next_snapshot_time);
+    // Format 3 ends here: its runs were never branches.
+    if (ar.format() >= 4) io(ar, r.branched_from);
   }
 
   template <class Ar>
@@ -334,9 +342,9 @@ Checkpoint decode_checkpoint(std::string_view bytes, const std::string& label) {
   std::memcpy(&length, bytes.data() + 16, 8);
   std::memcpy(&checksum, bytes.data() + 24, 8);
   if (mark != kByteOrderMark) fail("checkpoint written on a machine of the other byte order");
-  if (version != kCheckpointFormatVersion)
-    fail("checkpoint format version " + std::to_string(version) + "; this binary reads version " +
-         std::to_string(kCheckpointFormatVersion));
+  if (version < kOldestReadableFormat || version > kCheckpointFormatVersion)
+    fail("checkpoint format version " + std::to_string(version) + "; this binary reads versions " +
+         std::to_string(kOldestReadableFormat) + " to " + std::to_string(kCheckpointFormatVersion));
   const std::string_view payload = bytes.substr(kHeaderBytes);
   if (payload.size() < length)
     fail("truncated checkpoint: " + std::to_string(bytes.size()) + " bytes, its header says " +
@@ -347,7 +355,7 @@ Checkpoint decode_checkpoint(std::string_view bytes, const std::string& label) {
   if (fnv1a(payload) != checksum)
     fail("corrupt checkpoint: the checksum of its contents is " + hash_hex(fnv1a(payload)) +
          ", its header says " + hash_hex(checksum));
-  Decoder dec(payload, label);
+  Decoder dec(payload, label, version);
   Checkpoint c;
   Layout::io(dec, c);
   if (!dec.at_end()) dec.fail("is followed by bytes that belong to no section");

@@ -17,7 +17,7 @@
 // (checkpoint.cpp, the io() functions) and that description both writes and reads it.
 //
 // A checkpoint is refused (InputError, the CLI's exit 2) when it is truncated or corrupt (length, checksum),
-// of another format version, written by another binary (a resume is bitwise only in the same code), for
+// of a format version this binary does not read, written by another binary (a resume is bitwise only in the same code), for
 // another scene (input hash), or when its state does not fit the scene (array sizes, templates, pair
 // indices).
 #pragma once
@@ -37,8 +37,12 @@ namespace polydem {
 
 // Bump it with any change to what an io() function writes: a reader of another layout would otherwise
 // call the file malformed, or misread it. 2: the stage profile's posed_polyhedron_steps (2657640). 3: the
-// flow stop's position snapshots.
+// flow stop's position snapshots. 4: a branch's branched_from record, at the end of the run section.
 inline constexpr std::uint32_t kCheckpointFormatVersion = 4;
+// The oldest format still read. Format 3 differs only by the missing branch record (read as none), so the
+// checkpoints of runs made before format 4 can still be branched and replayed; a resume is refused anyway
+// unless the binary is the one that wrote them (check_checkpoint).
+inline constexpr std::uint32_t kOldestReadableFormat = 3;
 
 // Who wrote a checkpoint, and from what input: compared on resume, and how the CLI reloads the scene.
 struct CheckpointOrigin {

@@ -186,12 +186,43 @@ TEST_F(CheckpointRefusal, OneFlippedBitIsCorrupt) {
 }
 
 TEST_F(CheckpointRefusal, AnotherFormatVersion) {
-  std::string bytes = bytes_;
-  bytes[8] = 99;
-  EXPECT_NE(refusal(bytes).find("format version 99; this binary reads version " +
-                                std::to_string(kCheckpointFormatVersion)),
-            std::string::npos)
-      << refusal(bytes);
+  const std::string readable = "; this binary reads versions " + std::to_string(kOldestReadableFormat) +
+                               " to " + std::to_string(kCheckpointFormatVersion);
+  for (const char version : {char{99}, char{kOldestReadableFormat - 1}}) {
+    std::string bytes = bytes_;
+    bytes[8] = version;
+    EXPECT_NE(refusal(bytes).find("format version " + std::to_string(version) + readable), std::string::npos)
+        << refusal(bytes);
+  }
+}
+
+// The bytes in format 3: the payload without the branch record format 4 appends (here an empty string,
+// its 8-byte count), labelled 3 and resealed.
+std::string as_format_3(std::string bytes) {
+  bytes.resize(bytes.size() - 8);
+  const std::uint32_t three = 3;
+  std::memcpy(bytes.data() + 8, &three, sizeof three);
+  reseal_checkpoint(bytes);
+  return bytes;
+}
+
+// The study's cube runs were started before format 4; their checkpoints can still be branched and
+// replayed. A format-3 file holds the state of its format-4 twin, with no branch record.
+TEST_F(CheckpointRefusal, FormatThreeIsReadAsARunThatIsNoBranch) {
+  static_assert(kOldestReadableFormat == 3);
+  Checkpoint old = decode_checkpoint(as_format_3(bytes_), "ckpt");
+  EXPECT_TRUE(old.run.branched_from.empty());
+  EXPECT_EQ(refusal(old), "");
+  Checkpoint current = decode_checkpoint(bytes_, "ckpt");
+  Stepper from_old(scene_, 1), from_current(scene_, 1);
+  restore_checkpoint(from_old.solver, old, from_old.tracker);
+  restore_checkpoint(from_current.solver, current, from_current.tracker);
+  EXPECT_TRUE(from_old.state() == from_current.state());
+  // A format-4 payload labelled 3 is one record too long for it.
+  std::string mislabelled = bytes_;
+  mislabelled[8] = 3;
+  EXPECT_NE(refusal(mislabelled).find("followed by bytes that belong to no section"), std::string::npos)
+      << refusal(mislabelled);
 }
 
 TEST_F(CheckpointRefusal, AnotherBinary) {
