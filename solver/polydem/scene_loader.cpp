@@ -650,22 +650,21 @@ std::filesystem::path shipped_shape_file(const Values& v, const std::string& fil
                                 "; set particles.mesh_dir to the directory that holds polydem's meshes/");
 }
 
-Scene build_scene(const Values& v, const std::string& label) {
-  Scene scene;
-  scene.source = label;
-  if (v.raw("scene.units") != "SI")
-    v.fail("scene.units", "only SI is supported, got '" + v.raw("scene.units") + "'");
+// build_scene's phases, in the order it runs them (so a scene with several bad keys is told of the same
+// one first): the hopper, the particle shape, the contact settings, the walls, the run's controls, the
+// fill, the time step, and last the resolved keys and their hash.
 
-  const bool auto_step = v.raw("time.dt") == "auto";
-  if (!auto_step) scene.time_step = v.real("time.dt");
-  scene.end_time = v.real("time.end_time");
-  scene.allow_coarse_step = v.boolean("time.allow_coarse_step");
-  scene.gravity = v.vector("world.gravity");
-  scene.sleep.enabled = v.boolean("world.sleep");
-  scene.sleep.speed = v.real("world.sleep_speed");
-  scene.sleep.time = v.real("world.sleep_time");
+// The hopper's keys, checked against each other. The orifice keys are the ones that gave the orifice's
+// width and depth (hopper.orifice_side or a side key, whichever was set later): the scene's resolved
+// values are read through them.
+struct HopperKeys {
+  HopperDesign design;
+  std::string width_key, depth_key;
+};
 
-  HopperDesign d;
+HopperKeys read_hopper(const Values& v) {
+  HopperKeys h;
+  HopperDesign& d = h.design;
   d.width = v.real("hopper.width");
   d.depth = v.real("hopper.depth");
   d.height = v.real("hopper.height");
@@ -674,27 +673,47 @@ Scene build_scene(const Values& v, const std::string& label) {
   // changed in one place; the two side keys remain for rectangular ones. Whichever was set later wins,
   // so --set hopper.orifice_width changes a design's orifice in x only.
   const bool square = !v.raw("hopper.orifice_side").empty();
-  const std::string width_key =
+  h.width_key =
       square ? v.later("hopper.orifice_side", "hopper.orifice_width") : std::string("hopper.orifice_width");
-  const std::string depth_key =
+  h.depth_key =
       square ? v.later("hopper.orifice_side", "hopper.orifice_depth") : std::string("hopper.orifice_depth");
-  d.orifice_width = v.real(width_key);
-  d.orifice_depth = v.real(depth_key);
+  d.orifice_width = v.real(h.width_key);
+  d.orifice_depth = v.real(h.depth_key);
   d.gate_open_start = v.real("hopper.gate_open_start");
   d.gate_open_end = v.real("hopper.gate_open_end");
   d.gate_gap = v.real("hopper.gate_gap");
   d.gate_margin = v.real("hopper.gate_margin");
   (void)v.integer("hopper.design");
   if (d.orifice_width >= d.width)
-    v.fail(width_key, "orifice (" + v.raw(width_key) + " m) must be narrower than the box (hopper.width = " +
-                          v.raw("hopper.width") + " m)");
+    v.fail(h.width_key, "orifice (" + v.raw(h.width_key) + " m) must be narrower than the box (hopper.width = " +
+                            v.raw("hopper.width") + " m)");
   if (d.orifice_depth >= d.depth)
-    v.fail(depth_key, "orifice (" + v.raw(depth_key) + " m) must be narrower than the box (hopper.depth = " +
-                          v.raw("hopper.depth") + " m)");
+    v.fail(h.depth_key, "orifice (" + v.raw(h.depth_key) + " m) must be narrower than the box (hopper.depth = " +
+                            v.raw("hopper.depth") + " m)");
   if (d.gate_open_end <= d.gate_open_start)
     v.fail("hopper.gate_open_end",
            "must be later than hopper.gate_open_start (" + v.raw("hopper.gate_open_start") + " s)");
+  return h;
+}
 
+// A polyhedron template from a mesh file, scaled so that particles.sizing holds: the mesh's bounding
+// radius (inscribed, as the file is), or its nearest face at that radius (circumscribed).
+ShapeTemplate load_polyhedron_template(const Values& v, const std::string& file, const std::string& shape,
+                                       double density, bool circumscribed) {
+  double scale = v.real("particles.shape_scale");
+  auto polyhedron = std::make_shared<PolyhedronShape>(PolyhedronShape::read(file, scale));
+  if (circumscribed) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const PolyhedronFace& f : polyhedron->faces()) nearest = std::min(nearest, f.offset);
+    scale *= polyhedron->bounding_radius() / nearest;
+    polyhedron = std::make_shared<PolyhedronShape>(PolyhedronShape::read(file, scale));
+  }
+  return make_polyhedron_template(shape, std::move(polyhedron), density);
+}
+
+// The particles' template (particles.shape: a sphere, a shipped or named cluster file, a shipped or named
+// mesh) and the multi-point rule, into the scene.
+void read_particles(const Values& v, const HopperDesign& d, Scene& scene) {
   const std::string shape = v.raw("particles.shape");
   const double diameter = v.real("particles.diameter");
   const double density = v.real("particles.density");
@@ -710,50 +729,38 @@ Scene build_scene(const Values& v, const std::string& label) {
     v.fail("particles.diameter", "particles of " + v.raw("particles.diameter") + " m do not fit the hopper");
   if (shape == "sphere") {
     scene.templates.push_back(make_sphere_template("sphere", diameter / 2.0, density));
-  } else if (shape == "cls1" || shape == "cls2" || shape == "cls3" || shape == "cluster") {
-    const std::filesystem::path file = shape == "cluster"
-                                           ? v.path("particles.shape_file", v.raw("particles.shape_file"))
-                                           : shipped_shape_file(v, shape + ".clu");
-    if (file.empty()) v.fail("particles.shape_file", "shape = cluster needs a template file");
-    scene.input_files.push_back(file.string());
-    try {
-      scene.templates.push_back(
-          load_cluster_template(file.string(), shape, density, v.real("particles.shape_scale")));
-    } catch (const InputError& e) {
-      v.fail(shape == "cluster" ? "particles.shape_file" : "particles.shape", e.what());
-    }
-    scene.notes.push_back(scene.templates.back().summary);
-  } else if (shape == "ps1" || shape == "ps2" || shape == "ps3" || shape == "polyhedron") {
-    const std::string mesh = shape == "ps3" ? "cube.obj" : shape + ".obj";
-    const std::filesystem::path file = shape == "polyhedron"
-                                           ? v.path("particles.shape_file", v.raw("particles.shape_file"))
-                                           : shipped_shape_file(v, mesh);
-    if (file.empty()) v.fail("particles.shape_file", "shape = polyhedron needs a mesh file");
-    scene.input_files.push_back(file.string());
-    const std::string sizing = v.raw("particles.sizing");
-    if (sizing != "inscribed" && sizing != "circumscribed")
-      v.fail("particles.sizing", "expected inscribed or circumscribed, got '" + sizing + "'");
-    try {
-      double scale = v.real("particles.shape_scale");
-      auto polyhedron = std::make_shared<PolyhedronShape>(PolyhedronShape::read(file.string(), scale));
-      if (sizing == "circumscribed") {
-        double nearest = std::numeric_limits<double>::infinity();
-        for (const PolyhedronFace& f : polyhedron->faces()) nearest = std::min(nearest, f.offset);
-        scale *= polyhedron->bounding_radius() / nearest;
-        polyhedron = std::make_shared<PolyhedronShape>(PolyhedronShape::read(file.string(), scale));
-      }
-      scene.templates.push_back(make_polyhedron_template(shape, std::move(polyhedron), density));
-    } catch (const InputError& e) {
-      v.fail(shape == "polyhedron" ? "particles.shape_file" : "particles.shape", e.what());
-    }
-    scene.notes.push_back(scene.templates.back().summary);
-  } else {
+    return;
+  }
+  const bool cluster = shape == "cls1" || shape == "cls2" || shape == "cls3" || shape == "cluster";
+  const bool polyhedron = shape == "ps1" || shape == "ps2" || shape == "ps3" || shape == "polyhedron";
+  if (!cluster && !polyhedron)
     v.fail("particles.shape",
            "unknown shape '" + shape +
                "'; expected sphere, cls1, cls2, cls3, ps1, ps2, ps3, cluster or polyhedron");
+  // A named file (shape = cluster or polyhedron) is particles.shape_file; a shipped one is found by name.
+  const bool named = shape == "cluster" || shape == "polyhedron";
+  const std::string shipped = cluster ? shape + ".clu" : shape == "ps3" ? "cube.obj" : shape + ".obj";
+  const std::filesystem::path file = named ? v.path("particles.shape_file", v.raw("particles.shape_file"))
+                                           : shipped_shape_file(v, shipped);
+  if (file.empty())
+    v.fail("particles.shape_file",
+           cluster ? "shape = cluster needs a template file" : "shape = polyhedron needs a mesh file");
+  scene.input_files.push_back(file.string());
+  const std::string sizing = v.raw("particles.sizing");
+  if (polyhedron && sizing != "inscribed" && sizing != "circumscribed")
+    v.fail("particles.sizing", "expected inscribed or circumscribed, got '" + sizing + "'");
+  try {
+    scene.templates.push_back(
+        cluster ? load_cluster_template(file.string(), shape, density, v.real("particles.shape_scale"))
+                : load_polyhedron_template(v, file.string(), shape, density, sizing == "circumscribed"));
+  } catch (const InputError& e) {
+    v.fail(named ? "particles.shape_file" : "particles.shape", e.what());
   }
+  scene.notes.push_back(scene.templates.back().summary);
+}
 
-  PolyhedronContact& poly = scene.polyhedron_contact;
+PolyhedronContact read_polyhedron_contact(const Values& v) {
+  PolyhedronContact poly;
   const std::string plane = v.raw("polyhedra.common_plane");
   if (plane == "fcp") {
     poly.plane.method = CommonPlaneMethod::kFastCommonPlane;
@@ -780,45 +787,49 @@ Scene build_scene(const Values& v, const std::string& label) {
         !std::isfinite(poly.wall_prism_depth))
       v.fail("polyhedra.wall_prism_depth", "expected auto or a depth in m > 0, got '" + text + "'");
   }
-  const ShapeTemplate& shape_t = scene.templates.back();
+  return poly;
+}
 
-  auto model = [&](const std::string& section) {
-    ContactModel m;
-    m.normal_stiffness = v.real(section + ".stiffness");
-    m.tangential_stiffness = v.real(section + ".tangential_stiffness_ratio") * m.normal_stiffness;
-    m.restitution = v.real(section + ".restitution");
-    m.friction = v.real(section + ".friction");
-    const std::string law = v.raw(section + ".contact_law");
-    if (law == "linear") {
-      m.law = ContactLaw::kLinear;
-    } else if (law == "hertz") {
-      m.law = ContactLaw::kHertzMindlin;
-    } else {
-      v.fail(section + ".contact_law", "expected linear or hertz, got '" + law + "'");
-    }
-    m.youngs_modulus = v.real(section + ".youngs_modulus");
-    m.poisson_ratio = v.real(section + ".poisson_ratio");
-    return m;
-  };
-  scene.particle_particle = model("particles");
-  scene.particle_wall = model("walls");
+// The contact model of one section of keys: particles (particle-particle) or walls (particle-wall).
+ContactModel read_contact_model(const Values& v, const std::string& section) {
+  ContactModel m;
+  m.normal_stiffness = v.real(section + ".stiffness");
+  m.tangential_stiffness = v.real(section + ".tangential_stiffness_ratio") * m.normal_stiffness;
+  m.restitution = v.real(section + ".restitution");
+  m.friction = v.real(section + ".friction");
+  const std::string law = v.raw(section + ".contact_law");
+  if (law == "linear") {
+    m.law = ContactLaw::kLinear;
+  } else if (law == "hertz") {
+    m.law = ContactLaw::kHertzMindlin;
+  } else {
+    v.fail(section + ".contact_law", "expected linear or hertz, got '" + law + "'");
+  }
+  m.youngs_modulus = v.real(section + ".youngs_modulus");
+  m.poisson_ratio = v.real(section + ".poisson_ratio");
+  return m;
+}
 
-  HopperGeometry geo = build_hopper(d, label);
-  scene.walls = std::move(geo.walls);
-  {
-    std::istringstream meshes(v.raw("walls.meshes"));
-    const double scale = v.real("walls.mesh_scale");
-    std::string file;
-    while (meshes >> file) {
-      const std::filesystem::path p = v.path("walls.meshes", file);
-      scene.input_files.push_back(p.string());
-      try {
-        scene.walls.push_back(read_wall_mesh(p.string(), p.stem().string(), scale));
-      } catch (const InputError& e) {
-        v.fail("walls.meshes", e.what());
-      }
+// The walls.meshes files (a list separated by spaces), as walls after the hopper's own.
+void add_wall_meshes(const Values& v, Scene& scene) {
+  std::istringstream meshes(v.raw("walls.meshes"));
+  const double scale = v.real("walls.mesh_scale");
+  std::string file;
+  while (meshes >> file) {
+    const std::filesystem::path p = v.path("walls.meshes", file);
+    scene.input_files.push_back(p.string());
+    try {
+      scene.walls.push_back(read_wall_mesh(p.string(), p.stem().string(), scale));
+    } catch (const InputError& e) {
+      v.fail("walls.meshes", e.what());
     }
   }
+}
+
+// What the run measures and when it stops: the mass probe and the sink below the orifice, the flow
+// stop, the neighbour skin and the output intervals.
+void read_run_controls(const Values& v, const HopperDesign& d, const HopperGeometry& geo,
+                       const ShapeTemplate& shape, Scene& scene) {
   scene.probe.floor_z = geo.floor_z;
   scene.probe.gate_open_start = d.gate_open_start;
   scene.probe.gate_open_end = d.gate_open_end;
@@ -828,9 +839,9 @@ Scene build_scene(const Values& v, const std::string& label) {
   scene.stop.max_speed = v.real("stop.max_speed");
   scene.stop.margin = v.real("stop.margin");
   const double sink_depth = v.real("sink.depth");
-  if (sink_depth <= shape_t.bounding_radius + d.gate_gap)
+  if (sink_depth <= shape.bounding_radius + d.gate_gap)
     v.fail("sink.depth", "must exceed the body radius plus the gate gap (" +
-                             std::to_string(shape_t.bounding_radius + d.gate_gap) +
+                             std::to_string(shape.bounding_radius + d.gate_gap) +
                              " m) so bodies leave only after passing the orifice");
   scene.probe.sink_z = geo.floor_z - sink_depth;
 
@@ -838,7 +849,9 @@ Scene build_scene(const Values& v, const std::string& label) {
   scene.output.frame_interval = v.real("output.frame_interval");
   scene.output.mass_interval = v.real("output.mass_interval");
   scene.output.checkpoint_interval = v.real("output.checkpoint_interval");
+}
 
+FillSpec read_fill_spec(const Values& v) {
   FillSpec fill;
   fill.mass = v.real("fill.mass");
   fill.seed = static_cast<std::uint64_t>(v.integer("fill.seed"));
@@ -860,9 +873,17 @@ Scene build_scene(const Values& v, const std::string& label) {
     v.fail("fill.pour", "expected auto or off, got '" + v.raw("fill.pour") + "'");
   }
   fill.pour_height = v.real("fill.pour_height");
+  return fill;
+}
+
+// The bodies at t = 0 and the batches poured after, and the loader's note of them: the body count and
+// the depth the bed should settle to.
+void fill_scene(const Values& v, const FillSpec& fill, const HopperDesign& d, const HopperGeometry& geo,
+                Scene& scene) {
+  const ShapeTemplate& shape = scene.templates.back();
   scene.seed = fill.seed;
   try {
-    FillPlan plan = fill_hopper(fill, shape_t, 0, geo.interior, scene.walls, "fill.mass");
+    FillPlan plan = fill_hopper(fill, shape, 0, geo.interior, scene.walls, "fill.mass");
     scene.bodies = std::move(plan.initial);
     scene.insertions = std::move(plan.batches);
   } catch (const InputError& e) {
@@ -870,38 +891,38 @@ Scene build_scene(const Values& v, const std::string& label) {
     const std::string what = e.what();
     v.fail("fill.mass", what.substr(what.find(": ") + 2));
   }
-  {
-    // The solid fraction of a poured random packing of spheres (about 0.6, docs/hoehner2012.md, Beverloo);
-    // the measured bed is recorded in run.json when the gate starts to open.
-    constexpr double kEstimatedSolidFraction = 0.6;
-    std::size_t poured = 0;
-    for (const InsertionBatch& b : scene.insertions) poured += b.bodies.size();
-    const std::size_t total = scene.bodies.size() + poured;
-    const double depth = bed_depth_estimate(geo.interior, geo.floor_z,
-                                            static_cast<double>(total) * shape_t.mass / shape_t.density,
-                                            kEstimatedSolidFraction);
-    std::ostringstream note;
-    note << "fill: " << total << " bodies of " << shape_t.mass * 1e3 << " g (" << total * shape_t.mass
-         << " kg): ";
-    if (poured == 0) {
-      note << "all on the lattice at t = 0";
-    } else {
-      scene.insertion_deadline = d.gate_open_start;
-      note << scene.bodies.size() << " on the lattice at t = 0, " << poured << " poured in "
-           << scene.insertions.size()
-           << " batch(es) once the bed has settled below z = " << scene.insertions.front().clear_below
-           << " m (all before the gate opens at " << d.gate_open_start << " s)";
-    }
-    if (std::isfinite(depth))
-      note << "; settled at a solid fraction of " << kEstimatedSolidFraction << " the bed would stand about "
-           << std::setprecision(2) << depth
-           << " m deep (an estimate; run.json records the bed measured when the gate starts to open)";
-    scene.notes.push_back(note.str());
+  // The solid fraction of a poured random packing of spheres (about 0.6, docs/hoehner2012.md, Beverloo);
+  // the measured bed is recorded in run.json when the gate starts to open.
+  constexpr double kEstimatedSolidFraction = 0.6;
+  std::size_t poured = 0;
+  for (const InsertionBatch& b : scene.insertions) poured += b.bodies.size();
+  const std::size_t total = scene.bodies.size() + poured;
+  const double depth = bed_depth_estimate(geo.interior, geo.floor_z,
+                                          static_cast<double>(total) * shape.mass / shape.density,
+                                          kEstimatedSolidFraction);
+  std::ostringstream note;
+  note << "fill: " << total << " bodies of " << shape.mass * 1e3 << " g (" << total * shape.mass << " kg): ";
+  if (poured == 0) {
+    note << "all on the lattice at t = 0";
+  } else {
+    scene.insertion_deadline = d.gate_open_start;
+    note << scene.bodies.size() << " on the lattice at t = 0, " << poured << " poured in "
+         << scene.insertions.size() << " batch(es) once the bed has settled below z = "
+         << scene.insertions.front().clear_below << " m (all before the gate opens at " << d.gate_open_start
+         << " s)";
   }
+  if (std::isfinite(depth))
+    note << "; settled at a solid fraction of " << kEstimatedSolidFraction << " the bed would stand about "
+         << std::setprecision(2) << depth
+         << " m deep (an estimate; run.json records the bed measured when the gate starts to open)";
+  scene.notes.push_back(note.str());
+}
 
+// time.dt = auto: at most t_c / 50 of the scene's shortest contact, and a whole fraction of the mass
+// interval so records and frames fall on steps. Then the intervals are checked against the step.
+void choose_time_step(const Values& v, bool auto_step, Scene& scene) {
   if (auto_step) {
     const ShortestContact c = shortest_contact(scene);
-    // At most t_c / 50, and a whole fraction of the mass interval so records and frames fall on steps.
     const double interval = scene.output.mass_interval;
     scene.time_step = interval / std::ceil(interval / (c.duration / kAutoStepsPerContact));
     std::ostringstream note;
@@ -913,10 +934,15 @@ Scene build_scene(const Values& v, const std::string& label) {
     v.fail("output.frame_interval", "must be at least time.dt");
   if (scene.output.mass_interval < scene.time_step)
     v.fail("output.mass_interval", "must be at least time.dt");
+}
+
+// Every key's value as used (the orifice sides through the keys that gave them), and the input hash of
+// those values and of the shape and mesh files.
+void resolve_inputs(const Values& v, const HopperKeys& hopper, Scene& scene) {
   for (const KeySpec& s : key_specs()) {
     const std::string& name = s.key.name;
-    scene.resolved.emplace_back(name, v.raw(name == "hopper.orifice_width"   ? width_key
-                                            : name == "hopper.orifice_depth" ? depth_key
+    scene.resolved.emplace_back(name, v.raw(name == "hopper.orifice_width"   ? hopper.width_key
+                                            : name == "hopper.orifice_depth" ? hopper.depth_key
                                                                              : name));
   }
   scene.input_hash = 0xcbf29ce484222325ULL;
@@ -924,6 +950,37 @@ Scene build_scene(const Values& v, const std::string& label) {
   // Shape and mesh files change the input without changing a key (scene files only through their keys,
   // and they are added to input_files after this).
   for (const std::string& file : scene.input_files) hash_bytes(scene.input_hash, read_file_text(file));
+}
+
+Scene build_scene(const Values& v, const std::string& label) {
+  Scene scene;
+  scene.source = label;
+  if (v.raw("scene.units") != "SI")
+    v.fail("scene.units", "only SI is supported, got '" + v.raw("scene.units") + "'");
+
+  const bool auto_step = v.raw("time.dt") == "auto";
+  if (!auto_step) scene.time_step = v.real("time.dt");
+  scene.end_time = v.real("time.end_time");
+  scene.allow_coarse_step = v.boolean("time.allow_coarse_step");
+  scene.gravity = v.vector("world.gravity");
+  scene.sleep.enabled = v.boolean("world.sleep");
+  scene.sleep.speed = v.real("world.sleep_speed");
+  scene.sleep.time = v.real("world.sleep_time");
+
+  const HopperKeys hopper = read_hopper(v);
+  const HopperDesign& d = hopper.design;
+  read_particles(v, d, scene);
+  scene.polyhedron_contact = read_polyhedron_contact(v);
+  scene.particle_particle = read_contact_model(v, "particles");
+  scene.particle_wall = read_contact_model(v, "walls");
+
+  HopperGeometry geo = build_hopper(d, label);
+  scene.walls = std::move(geo.walls);
+  add_wall_meshes(v, scene);
+  read_run_controls(v, d, geo, scene.templates.back(), scene);
+  fill_scene(v, read_fill_spec(v), d, geo, scene);
+  choose_time_step(v, auto_step, scene);
+  resolve_inputs(v, hopper, scene);
   check_time_step(scene);
   return scene;
 }
