@@ -698,9 +698,8 @@ HopperKeys read_hopper(const Values& v) {
 
 // A polyhedron template from a mesh file, scaled so that particles.sizing holds: the mesh's bounding
 // radius (inscribed, as the file is), or its nearest face at that radius (circumscribed).
-ShapeTemplate load_polyhedron_template(const Values& v, const std::string& file, const std::string& shape,
-                                       double density, bool circumscribed) {
-  double scale = v.real("particles.shape_scale");
+ShapeTemplate load_polyhedron_template(const std::string& file, const std::string& shape, double density,
+                                       double scale, bool circumscribed) {
   auto polyhedron = std::make_shared<PolyhedronShape>(PolyhedronShape::read(file, scale));
   if (circumscribed) {
     double nearest = std::numeric_limits<double>::infinity();
@@ -749,10 +748,12 @@ void read_particles(const Values& v, const HopperDesign& d, Scene& scene) {
   const std::string sizing = v.raw("particles.sizing");
   if (polyhedron && sizing != "inscribed" && sizing != "circumscribed")
     v.fail("particles.sizing", "expected inscribed or circumscribed, got '" + sizing + "'");
+  // Read before the file, whose errors are reported against the shape's key: a bad scale is its own.
+  const double scale = v.real("particles.shape_scale");
   try {
-    scene.templates.push_back(
-        cluster ? load_cluster_template(file.string(), shape, density, v.real("particles.shape_scale"))
-                : load_polyhedron_template(v, file.string(), shape, density, sizing == "circumscribed"));
+    scene.templates.push_back(cluster ? load_cluster_template(file.string(), shape, density, scale)
+                                      : load_polyhedron_template(file.string(), shape, density, scale,
+                                                                 sizing == "circumscribed"));
   } catch (const InputError& e) {
     v.fail(named ? "particles.shape_file" : "particles.shape", e.what());
   }

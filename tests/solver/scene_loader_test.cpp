@@ -215,6 +215,11 @@ TEST(SceneLoader, BadPolyhedronKeysNameTheKey) {
   EXPECT_NE(error_of(text, {"particles.shape=ps1", "polyhedra.separation_growth=1"})
                 .find("--set polyhedra.separation_growth: value 1 out of range"),
             std::string::npos);
+  // The scale is its own key's error, not the shape file's (it was once given both keys).
+  for (const char* shape : {"particles.shape=ps2", "particles.shape=cls2"})
+    EXPECT_EQ(error_of(text, {shape, "particles.shape_scale=abc"}),
+              "--set particles.shape_scale: expected a number, got 'abc'")
+        << shape;
   EXPECT_EQ(error_of(text, {"particles.shape=polyhedron"}),
             "bad.cfg: particles.shape_file: shape = polyhedron needs a mesh file");
   EXPECT_NE(error_of(text, {"particles.shape=ps1", "particles.mesh_dir=/no/such"}).find("/no/such/ps1.obj"),
