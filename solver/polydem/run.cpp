@@ -436,317 +436,388 @@ BedRecord measure_bed(const Solver& solver) {
   return bed;
 }
 
-RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
-  using clock = std::chrono::steady_clock;
-  const Scene& scene = solver.scene();
-  const double dt = scene.time_step;
-  const std::int64_t total_steps = std::llround(scene.end_time / dt);
-  const std::int64_t frame_every = std::max<std::int64_t>(1, std::llround(scene.output.frame_interval / dt));
-  const std::int64_t mass_every = std::max<std::int64_t>(1, std::llround(scene.output.mass_interval / dt));
-  const fs::path& dir = options.output_directory;
-  // Half a step of slack on every time comparison, so t = k dt lands on the side it is meant to.
-  const double slack = 0.5 * dt;
-  const StopCriterion& criterion = scene.stop;
-  const double earliest_stop = scene.probe.gate_open_end + criterion.margin;
+namespace {
 
-  FrameWriter frames(dir);
-  MassRecord mass;
-  RunSummary summary;
-  StopState stop;
-  Provenance provenance{binary_hash(), utc_now(), process_json(), nullptr, nullptr, nullptr};
-  const auto start = clock::now();
-  auto last_progress = start;
-  std::int64_t discharged_so_far = 0;
-  std::deque<std::pair<double, double>> idle_energy;  // (time, J/kg) over the last idle_time
-  // The mean speeds' references: from the earliest stop minus the idle time, every idle time / 4; the
-  // oldest kept is the newest that is at least the idle time old.
-  std::deque<PositionSnapshot> snapshots;
-  const double snapshot_every = criterion.idle_time / kSnapshotsPerIdle;
-  double next_snapshot = earliest_stop - criterion.idle_time;
-  std::int64_t last_frame_step = -1;
-  // Where the neighbour lists were last built, which a checkpoint must hold (checkpoint.hpp).
-  NeighbourTracker neighbours;
-  // A resumed run continues every count and clock of the session that wrote its checkpoint.
-  double prior_wall = 0.0, prior_cpu = 0.0;
-  std::int64_t resumes = 0;
-  std::vector<double> resumed_frames;
-  if (options.resume != nullptr) {
-    Checkpoint& checkpoint = *options.resume;
-    RunBookkeeping& r = checkpoint.run;
-    restore_checkpoint(solver, checkpoint, neighbours);
-    resumed_frames = std::move(r.frame_times);
-    last_frame_step = r.last_frame_step;
-    mass.restore(std::move(r.mass_rows), r.mass_last_step);
-    summary.steps = r.steps;
-    summary.body_steps = r.body_steps;
-    summary.last_discharge_time = r.last_discharge_time;
-    summary.bed = r.bed;
-    summary.timeline = std::move(r.timeline);
-    discharged_so_far = r.discharged_so_far;
-    idle_energy.assign(r.idle_energy.begin(), r.idle_energy.end());
-    snapshots.assign(std::make_move_iterator(r.position_snapshots.begin()),
-                     std::make_move_iterator(r.position_snapshots.end()));
-    next_snapshot = r.next_snapshot_time;
-    prior_wall = r.wall_seconds;
-    prior_cpu = r.cpu_seconds;
-    if (options.branch == nullptr) {
-      provenance.started_at = r.started_at_utc;
-      if (!r.branched_from.empty()) provenance.branched_from = Json::parse(r.branched_from);
-      resumes = r.resumes + 1;
-      provenance.resumed = Json{{"count", resumes},
-                                {"from_step", solver.world().step},
-                                {"from_simulated_time_s", solver.world().time},
-                                {"at_utc", utc_now()}};
-    } else {
-      // A new run: its own start and resume count; the parent's clocks carry on in the timeline.
-      const BranchOrigin& b = *options.branch;
-      provenance.branched_from = Json{{"run", b.parent.string()},
-                                      {"step", b.step},
-                                      {"simulated_time_s", b.time},
-                                      {"scene_file", b.parent_scene_file},
-                                      {"overrides", b.parent_overrides},
-                                      {"binary_hash", b.parent_binary_hash},
-                                      {"started_at_utc", r.started_at_utc},
-                                      {"cpu_seconds", b.parent_cpu_seconds},
-                                      {"wall_seconds", b.parent_wall_seconds},
-                                      {"changed", b.changed}};
-    }
-  } else {
-    neighbours.observe(solver);
+// One run of polydem-solve from t = 0, or from a checkpoint, to its stop. Besides the solver's own, its
+// state is what a checkpoint carries as RunBookkeeping (the frames and mass rows so far, the clocks, the
+// discharge and flow-stop bookkeeping, the provenance), and its members are the phases of a run: the
+// restore, the loop over steps, the records made at frame and mass steps, the checkpoints and the ends
+// (finished, interrupted, failed).
+class RunDriver {
+ public:
+  RunDriver(Solver& solver, const RunOptions& options, std::ostream& log)
+      : solver_(solver),
+        options_(options),
+        log_(log),
+        scene_(solver.scene()),
+        criterion_(scene_.stop),
+        dir_(options.output_directory),
+        total_steps_(std::llround(scene_.end_time / scene_.time_step)),
+        frame_every_(std::max<std::int64_t>(1, std::llround(scene_.output.frame_interval / scene_.time_step))),
+        mass_every_(std::max<std::int64_t>(1, std::llround(scene_.output.mass_interval / scene_.time_step))),
+        slack_(0.5 * scene_.time_step),
+        earliest_stop_(scene_.probe.gate_open_end + criterion_.margin),
+        snapshot_every_(criterion_.idle_time / kSnapshotsPerIdle),
+        frames_(dir_),
+        provenance_{binary_hash(), utc_now(), process_json(), nullptr, nullptr, nullptr},
+        start_(clock::now()),
+        last_progress_(start_),
+        next_snapshot_(earliest_stop_ - criterion_.idle_time) {
+    if (options.resume != nullptr)
+      restore(*options.resume);
+    else
+      neighbours_.observe(solver_);
+    cpu_start_ = std::clock();
+    origin_ = current_origin(scene_, options.scene_file, options.scene_overrides);
+    last_checkpoint_ = start_;
+    last_log_ = start_;
+    last_log_step_ = solver_.world().step;
   }
 
-  auto elapsed = [&] { return prior_wall + std::chrono::duration<double>(clock::now() - start).count(); };
+  RunSummary run();
+
+ private:
+  using clock = std::chrono::steady_clock;
+
+  void restore(Checkpoint& checkpoint);
+  void take_step();
+  bool flow_has_stopped();
+  void report_progress();
+  void log_line(clock::time_point now);
+  std::string encode_state();
+  void save_checkpoint();
+  void write_frame();
+  void write_running() { write_run_json(dir_, solver_, options_, summary_, provenance_, stop_, "running", ""); }
+  void finish(const std::string& status, const std::string& error);
+  void record_output_failure(const OutputError& e);
+  bool stop_requested() const { return options_.stop_signal != nullptr && *options_.stop_signal != 0; }
+  double elapsed() const {
+    return prior_wall_ + std::chrono::duration<double>(clock::now() - start_).count();
+  }
   // Processor time is what a speed figure needs on a shared machine: wall time also counts the time
   // other processes had the cores.
-  const std::clock_t cpu_start = std::clock();
-  auto cpu = [&] { return prior_cpu + static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC; };
-  // Checkpoints every output.checkpoint_interval s of wall time (0: none) and at a stop request.
-  const CheckpointOrigin origin = current_origin(scene, options.scene_file, options.scene_overrides);
-  const double checkpoint_every = scene.output.checkpoint_interval;
-  auto last_checkpoint = start;
-  std::int64_t checkpoint_step = -1;
-  // The state with the driver's bookkeeping, in the checkpoint format.
-  auto encode_state = [&] {
-    RunBookkeeping r;
-    r.frame_times = frames.times();
-    r.last_frame_step = last_frame_step;
-    r.mass_rows = mass.rows();
-    r.mass_last_step = mass.last_step();
-    r.steps = summary.steps;
-    r.body_steps = summary.body_steps;
-    r.wall_seconds = elapsed();
-    r.cpu_seconds = cpu();
-    r.last_discharge_time = summary.last_discharge_time;
-    r.discharged_so_far = discharged_so_far;
-    r.idle_energy.assign(idle_energy.begin(), idle_energy.end());
-    r.position_snapshots.assign(snapshots.begin(), snapshots.end());
-    r.next_snapshot_time = next_snapshot;
-    r.bed = summary.bed;
-    r.timeline = summary.timeline;
-    r.started_at_utc = provenance.started_at;
-    r.branched_from = provenance.branched_from.is_null() ? std::string() : provenance.branched_from.dump();
-    r.resumes = resumes;
-    return encode_checkpoint(origin, solver, neighbours.basis(), r);
-  };
-  auto save_checkpoint = [&] {
-    StageTimer t(solver.profile().output);
-    write_checkpoint(dir / contract::kCheckpointName, encode_state());
-    last_checkpoint = clock::now();
-    checkpoint_step = solver.world().step;
-    provenance.checkpoint = Json{{"file", contract::kCheckpointName},
-                                 {"step", checkpoint_step},
-                                 {"simulated_time_s", solver.world().time},
-                                 {"written_at_utc", utc_now()}};
-  };
-  auto write_frame = [&] {
-    StageTimer t(solver.profile().output);
-    frames.write(solver);
-    last_frame_step = solver.world().step;
-    mass.save(dir);
-    summary.wall_seconds = elapsed();
-    summary.frames = frames.frames_written();
-    summary.timeline.push_back(FrameTiming{solver.world().time, summary.wall_seconds, cpu(), summary.steps,
-                                           summary.body_steps, solver.world().body_count()});
-    write_run_json(dir, solver, options, summary, provenance, stop, "running", "");
-  };
-  auto finish = [&](const std::string& status, const std::string& error) {
-    summary.wall_seconds = elapsed();
-    summary.state_hash = solver.state_hash();
-    summary.frames = frames.frames_written();
-    summary.final_mass = solver.hopper_mass();
-    summary.stop_time = solver.world().time;
-    if (mass.last_step() != solver.world().step) mass.add(solver);
-    mass.save(dir);
-    write_run_json(dir, solver, options, summary, provenance, stop, status, error);
-  };
-  // After a failed write the disk may be full: record the failure in run.json if it still fits (it is
-  // small and rewritten in place), else the previous run.json, "running", stays; neither says finished.
-  auto record_output_failure = [&](const OutputError& e) {
-    summary.wall_seconds = elapsed();
-    summary.frames = frames.frames_written();
-    summary.final_mass = solver.hopper_mass();
-    summary.stop_time = solver.world().time;
-    try {
-      write_run_json(dir, solver, options, summary, provenance, stop, "failed", e.what());
-    } catch (const OutputError&) {
-    }
-  };
-  auto stop_requested = [&] { return options.stop_signal != nullptr && *options.stop_signal != 0; };
-  // The log line for runs whose stderr is not a terminal, with the rate over the last interval, which
-  // follows a run whose cost per step changes (the bed emptying) better than the mean since the start.
-  auto last_log = start;
-  std::int64_t last_log_step = solver.world().step;
-  auto log_line = [&](clock::time_point now) {
-    const double seconds = std::chrono::duration<double>(now - last_log).count();
-    const double rate = static_cast<double>(solver.world().step - last_log_step) / seconds;
-    last_log = now;
-    last_log_step = solver.world().step;
-    const HopperMass m = solver.hopper_mass();
-    char line[240];
-    std::snprintf(line, sizeof line,
-                  "polydem-solve: t = %.4f / %.4f s | step %lld | %.0f steps/s | %zu bodies | in hopper "
-                  "%.3f kg | elapsed %s | end time in %s at this rate\n",
-                  solver.world().time, scene.end_time, static_cast<long long>(solver.world().step), rate,
-                  solver.world().body_count(), ng_to_kg(m.in_hopper_ng), format_duration(elapsed()).c_str(),
-                  format_duration(static_cast<double>(total_steps - solver.world().step) / rate).c_str());
-    log << line << std::flush;
-  };
-  // At each mass record: the discharge clock, and whether the run may end here.
-  auto flow_has_stopped = [&]() -> bool {
-    const HopperMass m = solver.hopper_mass();
-    const double t = solver.world().time;
-    if (m.bodies_discharged > discharged_so_far) {
-      discharged_so_far = m.bodies_discharged;
-      summary.last_discharge_time = t;
-    }
-    if (!criterion.enabled || t < earliest_stop - criterion.idle_time - slack) return false;
-    const Motion motion = bed_motion(solver);
-    idle_energy.emplace_back(t, motion.kinetic_energy);
-    while (idle_energy.front().first < t - criterion.idle_time - slack) idle_energy.pop_front();
-    if (t >= next_snapshot - slack) {
-      snapshots.push_back(position_snapshot(solver.world()));
-      while (next_snapshot <= t + slack) next_snapshot += snapshot_every;
-    }
-    while (snapshots.size() >= 2 && snapshots[1].time <= t - criterion.idle_time + slack)
-      snapshots.pop_front();
-    if (t < earliest_stop - slack) return false;
-    const bool empty = m.bodies_in_hopper == 0;
-    // The snapshot at least the idle time old, if there is one yet; measured only when the rest holds.
-    const bool aged = !snapshots.empty() && snapshots.front().time <= t - criterion.idle_time + slack;
-    double mean_speed = std::numeric_limits<double>::infinity();
-    const bool quiet = t - summary.last_discharge_time >= criterion.idle_time - slack &&
-                       motion.kinetic_energy <= criterion.kinetic_energy;
-    if (empty)
-      mean_speed = 0.0;
-    else if (quiet && aged)
-      mean_speed = fastest_mean_speed(solver.world(), snapshots.front());
-    const bool still = quiet && mean_speed <= criterion.max_speed;
-    if (!empty && !still) return false;
-    summary.stop_reason = empty ? StopReason::kHopperEmpty : StopReason::kFlowStopped;
-    stop.stopped = true;
-    stop.kinetic_energy = motion.kinetic_energy;
-    stop.max_speed = motion.max_speed;
-    stop.mean_speed = mean_speed;
-    stop.window = aged ? t - snapshots.front().time : 0.0;
-    for (const auto& [time, energy] : idle_energy)
-      stop.kinetic_energy_max = std::max(stop.kinetic_energy_max, energy);
-    return true;
-  };
+  double cpu() const { return prior_cpu_ + static_cast<double>(std::clock() - cpu_start_) / CLOCKS_PER_SEC; }
 
+  Solver& solver_;
+  const RunOptions& options_;
+  std::ostream& log_;
+  const Scene& scene_;
+  const StopCriterion& criterion_;
+  const fs::path& dir_;
+  const std::int64_t total_steps_, frame_every_, mass_every_;
+  // Half a step of slack on every time comparison, so t = k dt lands on the side it is meant to.
+  const double slack_;
+  const double earliest_stop_;
+  const double snapshot_every_;
+
+  FrameWriter frames_;
+  MassRecord mass_;
+  RunSummary summary_;
+  StopState stop_;
+  Provenance provenance_;
+  const clock::time_point start_;
+  clock::time_point last_progress_;
+  std::int64_t discharged_so_far_ = 0;
+  std::deque<std::pair<double, double>> idle_energy_;  // (time, J/kg) over the last idle_time
+  // The mean speeds' references: from the earliest stop minus the idle time, every idle time / 4; the
+  // oldest kept is the newest that is at least the idle time old.
+  std::deque<PositionSnapshot> snapshots_;
+  double next_snapshot_;
+  std::int64_t last_frame_step_ = -1;
+  // Where the neighbour lists were last built, which a checkpoint must hold (checkpoint.hpp).
+  NeighbourTracker neighbours_;
+  // A resumed run continues every count and clock of the session that wrote its checkpoint.
+  double prior_wall_ = 0.0, prior_cpu_ = 0.0;
+  std::int64_t resumes_ = 0;
+  std::vector<double> resumed_frames_;
+  std::clock_t cpu_start_ = 0;
+  // Checkpoints every output.checkpoint_interval s of wall time (0: none) and at a stop request.
+  CheckpointOrigin origin_;
+  clock::time_point last_checkpoint_;
+  std::int64_t checkpoint_step_ = -1;
+  // The log line's last time and step, for its rate over the last interval.
+  clock::time_point last_log_;
+  std::int64_t last_log_step_ = 0;
+};
+
+void RunDriver::restore(Checkpoint& checkpoint) {
+  RunBookkeeping& r = checkpoint.run;
+  restore_checkpoint(solver_, checkpoint, neighbours_);
+  resumed_frames_ = std::move(r.frame_times);
+  last_frame_step_ = r.last_frame_step;
+  mass_.restore(std::move(r.mass_rows), r.mass_last_step);
+  summary_.steps = r.steps;
+  summary_.body_steps = r.body_steps;
+  summary_.last_discharge_time = r.last_discharge_time;
+  summary_.bed = r.bed;
+  summary_.timeline = std::move(r.timeline);
+  discharged_so_far_ = r.discharged_so_far;
+  idle_energy_.assign(r.idle_energy.begin(), r.idle_energy.end());
+  snapshots_.assign(std::make_move_iterator(r.position_snapshots.begin()),
+                    std::make_move_iterator(r.position_snapshots.end()));
+  next_snapshot_ = r.next_snapshot_time;
+  prior_wall_ = r.wall_seconds;
+  prior_cpu_ = r.cpu_seconds;
+  if (options_.branch == nullptr) {
+    provenance_.started_at = r.started_at_utc;
+    if (!r.branched_from.empty()) provenance_.branched_from = Json::parse(r.branched_from);
+    resumes_ = r.resumes + 1;
+    provenance_.resumed = Json{{"count", resumes_},
+                               {"from_step", solver_.world().step},
+                               {"from_simulated_time_s", solver_.world().time},
+                               {"at_utc", utc_now()}};
+  } else {
+    // A new run: its own start and resume count; the parent's clocks carry on in the timeline.
+    const BranchOrigin& b = *options_.branch;
+    provenance_.branched_from = Json{{"run", b.parent.string()},
+                                     {"step", b.step},
+                                     {"simulated_time_s", b.time},
+                                     {"scene_file", b.parent_scene_file},
+                                     {"overrides", b.parent_overrides},
+                                     {"binary_hash", b.parent_binary_hash},
+                                     {"started_at_utc", r.started_at_utc},
+                                     {"cpu_seconds", b.parent_cpu_seconds},
+                                     {"wall_seconds", b.parent_wall_seconds},
+                                     {"changed", b.changed}};
+  }
+}
+
+// The state with the driver's bookkeeping, in the checkpoint format.
+std::string RunDriver::encode_state() {
+  RunBookkeeping r;
+  r.frame_times = frames_.times();
+  r.last_frame_step = last_frame_step_;
+  r.mass_rows = mass_.rows();
+  r.mass_last_step = mass_.last_step();
+  r.steps = summary_.steps;
+  r.body_steps = summary_.body_steps;
+  r.wall_seconds = elapsed();
+  r.cpu_seconds = cpu();
+  r.last_discharge_time = summary_.last_discharge_time;
+  r.discharged_so_far = discharged_so_far_;
+  r.idle_energy.assign(idle_energy_.begin(), idle_energy_.end());
+  r.position_snapshots.assign(snapshots_.begin(), snapshots_.end());
+  r.next_snapshot_time = next_snapshot_;
+  r.bed = summary_.bed;
+  r.timeline = summary_.timeline;
+  r.started_at_utc = provenance_.started_at;
+  r.branched_from = provenance_.branched_from.is_null() ? std::string() : provenance_.branched_from.dump();
+  r.resumes = resumes_;
+  return encode_checkpoint(origin_, solver_, neighbours_.basis(), r);
+}
+
+void RunDriver::save_checkpoint() {
+  StageTimer t(solver_.profile().output);
+  write_checkpoint(dir_ / contract::kCheckpointName, encode_state());
+  last_checkpoint_ = clock::now();
+  checkpoint_step_ = solver_.world().step;
+  provenance_.checkpoint = Json{{"file", contract::kCheckpointName},
+                                {"step", checkpoint_step_},
+                                {"simulated_time_s", solver_.world().time},
+                                {"written_at_utc", utc_now()}};
+}
+
+void RunDriver::write_frame() {
+  StageTimer t(solver_.profile().output);
+  frames_.write(solver_);
+  last_frame_step_ = solver_.world().step;
+  mass_.save(dir_);
+  summary_.wall_seconds = elapsed();
+  summary_.frames = frames_.frames_written();
+  summary_.timeline.push_back(FrameTiming{solver_.world().time, summary_.wall_seconds, cpu(), summary_.steps,
+                                          summary_.body_steps, solver_.world().body_count()});
+  write_running();
+}
+
+void RunDriver::finish(const std::string& status, const std::string& error) {
+  summary_.wall_seconds = elapsed();
+  summary_.state_hash = solver_.state_hash();
+  summary_.frames = frames_.frames_written();
+  summary_.final_mass = solver_.hopper_mass();
+  summary_.stop_time = solver_.world().time;
+  if (mass_.last_step() != solver_.world().step) mass_.add(solver_);
+  mass_.save(dir_);
+  write_run_json(dir_, solver_, options_, summary_, provenance_, stop_, status, error);
+}
+
+// After a failed write the disk may be full: record the failure in run.json if it still fits (it is
+// small and rewritten in place), else the previous run.json, "running", stays; neither says finished.
+void RunDriver::record_output_failure(const OutputError& e) {
+  summary_.wall_seconds = elapsed();
+  summary_.frames = frames_.frames_written();
+  summary_.final_mass = solver_.hopper_mass();
+  summary_.stop_time = solver_.world().time;
   try {
-    if (options.resume != nullptr) {
+    write_run_json(dir_, solver_, options_, summary_, provenance_, stop_, "failed", e.what());
+  } catch (const OutputError&) {
+  }
+}
+
+// The log line for runs whose stderr is not a terminal, with the rate over the last interval, which
+// follows a run whose cost per step changes (the bed emptying) better than the mean since the start.
+void RunDriver::log_line(clock::time_point now) {
+  const double seconds = std::chrono::duration<double>(now - last_log_).count();
+  const double rate = static_cast<double>(solver_.world().step - last_log_step_) / seconds;
+  last_log_ = now;
+  last_log_step_ = solver_.world().step;
+  const HopperMass m = solver_.hopper_mass();
+  char line[240];
+  std::snprintf(line, sizeof line,
+                "polydem-solve: t = %.4f / %.4f s | step %lld | %.0f steps/s | %zu bodies | in hopper "
+                "%.3f kg | elapsed %s | end time in %s at this rate\n",
+                solver_.world().time, scene_.end_time, static_cast<long long>(solver_.world().step), rate,
+                solver_.world().body_count(), ng_to_kg(m.in_hopper_ng), format_duration(elapsed()).c_str(),
+                format_duration(static_cast<double>(total_steps_ - solver_.world().step) / rate).c_str());
+  log_ << line << std::flush;
+}
+
+// The progress line on a terminal (rewritten in place every 0.5 s), else a log line every
+// options.log_interval s.
+void RunDriver::report_progress() {
+  const auto now = clock::now();
+  if (options_.progress && now - last_progress_ > std::chrono::milliseconds(500)) {
+    last_progress_ = now;
+    const double rate = static_cast<double>(summary_.steps) / elapsed();
+    const HopperMass m = solver_.hopper_mass();
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "\r  t = %7.3f / %.3f s | %8.0f steps/s | %6zu bodies | in hopper %7.3f kg | end in %-8s",
+                  solver_.world().time, scene_.end_time, rate, solver_.world().body_count(),
+                  ng_to_kg(m.in_hopper_ng),
+                  format_duration((total_steps_ - solver_.world().step) / rate).c_str());
+    log_ << line << std::flush;
+  } else if (!options_.progress &&
+             std::chrono::duration<double>(now - last_log_).count() >= options_.log_interval) {
+    log_line(now);
+  }
+}
+
+// At each mass record: the discharge clock, and whether the run may end here.
+bool RunDriver::flow_has_stopped() {
+  const HopperMass m = solver_.hopper_mass();
+  const double t = solver_.world().time;
+  if (m.bodies_discharged > discharged_so_far_) {
+    discharged_so_far_ = m.bodies_discharged;
+    summary_.last_discharge_time = t;
+  }
+  if (!criterion_.enabled || t < earliest_stop_ - criterion_.idle_time - slack_) return false;
+  const Motion motion = bed_motion(solver_);
+  idle_energy_.emplace_back(t, motion.kinetic_energy);
+  while (idle_energy_.front().first < t - criterion_.idle_time - slack_) idle_energy_.pop_front();
+  if (t >= next_snapshot_ - slack_) {
+    snapshots_.push_back(position_snapshot(solver_.world()));
+    while (next_snapshot_ <= t + slack_) next_snapshot_ += snapshot_every_;
+  }
+  while (snapshots_.size() >= 2 && snapshots_[1].time <= t - criterion_.idle_time + slack_)
+    snapshots_.pop_front();
+  if (t < earliest_stop_ - slack_) return false;
+  const bool empty = m.bodies_in_hopper == 0;
+  // The snapshot at least the idle time old, if there is one yet; measured only when the rest holds.
+  const bool aged = !snapshots_.empty() && snapshots_.front().time <= t - criterion_.idle_time + slack_;
+  double mean_speed = std::numeric_limits<double>::infinity();
+  const bool quiet = t - summary_.last_discharge_time >= criterion_.idle_time - slack_ &&
+                     motion.kinetic_energy <= criterion_.kinetic_energy;
+  if (empty)
+    mean_speed = 0.0;
+  else if (quiet && aged)
+    mean_speed = fastest_mean_speed(solver_.world(), snapshots_.front());
+  const bool still = quiet && mean_speed <= criterion_.max_speed;
+  if (!empty && !still) return false;
+  summary_.stop_reason = empty ? StopReason::kHopperEmpty : StopReason::kFlowStopped;
+  stop_.stopped = true;
+  stop_.kinetic_energy = motion.kinetic_energy;
+  stop_.max_speed = motion.max_speed;
+  stop_.mean_speed = mean_speed;
+  stop_.window = aged ? t - snapshots_.front().time : 0.0;
+  for (const auto& [time, energy] : idle_energy_)
+    stop_.kinetic_energy_max = std::max(stop_.kinetic_energy_max, energy);
+  return true;
+}
+
+RunSummary RunDriver::run() {
+  try {
+    if (options_.resume != nullptr) {
       // The collections and mass.csv as they were at the checkpoint; what the stopped run wrote after it
       // is written again, bit for bit, as the run gets there.
-      frames.resume(std::move(resumed_frames));
-      summary.frames = frames.frames_written();
-      mass.save(dir);
-      write_run_json(dir, solver, options, summary, provenance, stop, "running", "");
+      frames_.resume(std::move(resumed_frames_));
+      summary_.frames = frames_.frames_written();
+      mass_.save(dir_);
+      write_running();
     } else {
-      write_run_json(dir, solver, options, summary, provenance, stop, "running", "");
-      mass.add(solver);
+      write_running();
+      mass_.add(solver_);
       write_frame();
     }
-    while (solver.world().step < total_steps && !stop_requested()) {
-      summary.body_steps += static_cast<double>(solver.world().body_count());
-      solver.step();
-      neighbours.observe(solver);
-      ++summary.steps;
-      const std::int64_t k = solver.world().step;
-      if (!summary.bed.taken && solver.world().time >= scene.probe.gate_open_start - slack) {
-        summary.bed = measure_bed(solver);
-        if (!summary.bed.settled && options.progress) log << "\n";
-        if (!summary.bed.settled)
-          log << "warning: the bed still moves when the gate starts to open (t = " << summary.bed.time
-              << " s): kinetic energy " << summary.bed.kinetic_energy
-              << " J/kg > stop.kinetic_energy = " << criterion.kinetic_energy << " J/kg\n";
+    while (solver_.world().step < total_steps_ && !stop_requested()) {
+      summary_.body_steps += static_cast<double>(solver_.world().body_count());
+      solver_.step();
+      neighbours_.observe(solver_);
+      ++summary_.steps;
+      const std::int64_t k = solver_.world().step;
+      if (!summary_.bed.taken && solver_.world().time >= scene_.probe.gate_open_start - slack_) {
+        summary_.bed = measure_bed(solver_);
+        if (!summary_.bed.settled && options_.progress) log_ << "\n";
+        if (!summary_.bed.settled)
+          log_ << "warning: the bed still moves when the gate starts to open (t = " << summary_.bed.time
+               << " s): kinetic energy " << summary_.bed.kinetic_energy
+               << " J/kg > stop.kinetic_energy = " << criterion_.kinetic_energy << " J/kg\n";
       }
       bool stopping = false;
-      if (k % mass_every == 0 || k % frame_every == 0) {
-        StageTimer t(solver.profile().output);
-        mass.add(solver);
+      if (k % mass_every_ == 0 || k % frame_every_ == 0) {
+        StageTimer t(solver_.profile().output);
+        mass_.add(solver_);
         stopping = flow_has_stopped();
       }
-      if (k % frame_every == 0 || k == total_steps || stopping) write_frame();
+      if (k % frame_every_ == 0 || k == total_steps_ || stopping) write_frame();
       if (stopping) break;
-      if ((k & 255) == 0 && checkpoint_every > 0.0 &&
-          std::chrono::duration<double>(clock::now() - last_checkpoint).count() >= checkpoint_every) {
+      if ((k & 255) == 0 && scene_.output.checkpoint_interval > 0.0 &&
+          std::chrono::duration<double>(clock::now() - last_checkpoint_).count() >= scene_.output.checkpoint_interval) {
         save_checkpoint();
-        write_run_json(dir, solver, options, summary, provenance, stop, "running", "");
+        write_running();
       }
-      if ((k & 255) == 0 && (options.progress || options.log_interval > 0.0)) {
-        const auto now = clock::now();
-        if (options.progress && now - last_progress > std::chrono::milliseconds(500)) {
-          last_progress = now;
-          const double rate = static_cast<double>(summary.steps) / elapsed();
-          const HopperMass m = solver.hopper_mass();
-          char line[200];
-          std::snprintf(
-              line, sizeof line,
-              "\r  t = %7.3f / %.3f s | %8.0f steps/s | %6zu bodies | in hopper %7.3f kg | end in %-8s",
-              solver.world().time, scene.end_time, rate, solver.world().body_count(),
-              ng_to_kg(m.in_hopper_ng), format_duration((total_steps - k) / rate).c_str());
-          log << line << std::flush;
-        } else if (!options.progress &&
-                   std::chrono::duration<double>(now - last_log).count() >= options.log_interval) {
-          log_line(now);
-        }
-      }
+      if ((k & 255) == 0 && (options_.progress || options_.log_interval > 0.0)) report_progress();
     }
-    if (options.progress) log << "\r" << std::string(110, ' ') << "\r";
-    if (stop_requested() && solver.world().step < total_steps && !stop.stopped) {
+    if (options_.progress) log_ << "\r" << std::string(110, ' ') << "\r";
+    if (stop_requested() && solver_.world().step < total_steps_ && !stop_.stopped) {
       // Stopped at a step boundary by a signal: the checkpoint (its bookkeeping holds only the regular
       // frames and mass rows, so a resumed run writes the series of an uninterrupted one), the frame of
       // this state, then (in finish) the mass row and run.json, which never points at a checkpoint that is
       // not yet whole.
-      summary.interrupted_by = *options.stop_signal;
-      summary.stop_reason = StopReason::kInterrupted;
-      if (checkpoint_step != solver.world().step) save_checkpoint();
-      if (last_frame_step != solver.world().step) write_frame();
+      summary_.interrupted_by = *options_.stop_signal;
+      summary_.stop_reason = StopReason::kInterrupted;
+      if (checkpoint_step_ != solver_.world().step) save_checkpoint();
+      if (last_frame_step_ != solver_.world().step) write_frame();
       finish("interrupted", "");
-      return summary;
+      return summary_;
     }
     // A finished run keeps its last state for --branch (final_state.bin: the frames and mass rows
     // written so far, the stop's own frame among them; finish may still add a last mass row, which a
     // branch then writes again on its own schedule). It cannot be resumed: its checkpoint goes, after
     // run.json says "finished" (a kill in between leaves a checkpoint that --resume refuses to use).
     {
-      StageTimer t(solver.profile().output);
-      write_checkpoint(dir / contract::kFinalStateName, encode_state());
+      StageTimer t(solver_.profile().output);
+      write_checkpoint(dir_ / contract::kFinalStateName, encode_state());
     }
-    provenance.checkpoint = nullptr;
+    provenance_.checkpoint = nullptr;
     finish("finished", "");
     std::error_code ignored;
-    fs::remove(dir / contract::kCheckpointName, ignored);
+    fs::remove(dir_ / contract::kCheckpointName, ignored);
   } catch (const SimulationError& e) {
-    if (options.progress) log << "\n";
+    if (options_.progress) log_ << "\n";
     finish("failed", e.what());
     throw;
   } catch (const OutputError& e) {
-    if (options.progress) log << "\n";
+    if (options_.progress) log_ << "\n";
     record_output_failure(e);
     throw;
   }
-  return summary;
+  return summary_;
+}
+
+}  // namespace
+
+RunSummary run(Solver& solver, const RunOptions& options, std::ostream& log) {
+  return RunDriver(solver, options, log).run();
 }
 
 }  // namespace polydem
