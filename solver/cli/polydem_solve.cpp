@@ -164,9 +164,12 @@ std::string version_text() {
                               : " (git " + commit + " when the build was configured)");
 }
 
-}  // namespace
+// main's phases: read the command line (parse_command_line), find the state a resume or branch starts
+// from (find_starting_state), load and check the scene (load_checked_scene), make the run directory
+// ready (prepare_run_directory), run, and report (print_summary). Each failure is an exception that
+// main turns into one message and the exit code of its kind.
 
-int main(int argc, char** argv) {
+po::options_description visible_options() {
   po::options_description visible(kUsage);
   visible.add_options()("help,h", "show this help")("version", "print the version and git commit")(
       "out,o", po::value<std::string>(), "output directory (default: runs/<scene name>)")(
@@ -185,6 +188,23 @@ int main(int argc, char** argv) {
       "seconds of wall time between progress log lines when stderr is not a terminal; 0 = none")(
       "list-keys", "print every scene key with its default, unit and meaning")(
       "list-keys-markdown", "the same as a Markdown table");
+  return visible;
+}
+
+// What the command line asks for, checked for consistency before anything is read or written.
+struct Invocation {
+  bool resuming = false, branching = false, quiet = false;
+  std::string scene_path;  // empty for --resume without a SCENE and for --branch until its parent is read
+  std::string branch_parent;
+  std::vector<std::string> overrides;  // --set, then --end-time and --frame-interval
+  int threads = 0;
+  polydem::RunOptions options;
+};
+
+// Fills `in` from the command line; an exit code when the process ends here (help, version, the key
+// list, or a usage error, already printed).
+std::optional<int> parse_command_line(int argc, char** argv, Invocation& in) {
+  const po::options_description visible = visible_options();
   po::options_description hidden;
   hidden.add_options()("scene", po::value<std::string>());
   po::options_description all;
@@ -212,61 +232,61 @@ int main(int argc, char** argv) {
     polydem::print_scene_keys(std::cout, vm.count("list-keys-markdown") > 0);
     return 0;
   }
-  const bool resuming = vm.count("resume") > 0;
-  const bool branching = vm.count("branch") > 0;
-  if (branching && (resuming || !vm.count("out"))) {
+  in.resuming = vm.count("resume") > 0;
+  in.branching = vm.count("branch") > 0;
+  if (in.branching && (in.resuming || !vm.count("out"))) {
     std::cerr
         << "polydem-solve: --branch writes a new run: give it --out NEW_DIR, and not --resume (see --help)\n";
     return kExitInput;
   }
-  if (!vm.count("scene") && !resuming && !branching) {
+  if (!vm.count("scene") && !in.resuming && !in.branching) {
     std::cerr << "polydem-solve: no scene file given (see --help)\n";
     return kExitInput;
   }
-  if (resuming && (vm.count("out") || vm.count("overwrite"))) {
+  if (in.resuming && (vm.count("out") || vm.count("overwrite"))) {
     std::cerr << "polydem-solve: --resume continues in its own directory: --out and --overwrite do not apply"
               << " (see --help)\n";
     return kExitInput;
   }
-  std::string scene_path = vm.count("scene") ? vm["scene"].as<std::string>() : "";
-  if (resuming && scene_path.empty() &&
+  in.scene_path = vm.count("scene") ? vm["scene"].as<std::string>() : "";
+  if (in.resuming && in.scene_path.empty() &&
       (vm.count("set") || vm.count("end-time") || vm.count("frame-interval"))) {
     std::cerr
         << "polydem-solve: --resume without a SCENE uses the overrides its checkpoint recorded; give the "
            "SCENE with --set to replace them (see --help)\n";
     return kExitInput;
   }
-  const bool quiet = vm.count("quiet") > 0;
-  std::vector<std::string> overrides;
-  if (vm.count("set")) overrides = vm["set"].as<std::vector<std::string>>();
-  if (vm.count("end-time")) overrides.push_back("time.end_time=" + exact_text(vm["end-time"].as<double>()));
+  if (in.branching) in.branch_parent = vm["branch"].as<std::string>();
+  in.quiet = vm.count("quiet") > 0;
+  if (vm.count("set")) in.overrides = vm["set"].as<std::vector<std::string>>();
+  if (vm.count("end-time")) in.overrides.push_back("time.end_time=" + exact_text(vm["end-time"].as<double>()));
   if (vm.count("frame-interval"))
-    overrides.push_back("output.frame_interval=" + exact_text(vm["frame-interval"].as<double>()));
+    in.overrides.push_back("output.frame_interval=" + exact_text(vm["frame-interval"].as<double>()));
 
   // TBB never runs more workers than the machine offers, so a larger request is recorded (run.json) as
   // what actually runs; a negative count has no meaning.
-  int threads = vm["threads"].as<int>();
+  in.threads = vm["threads"].as<int>();
   const int available = static_cast<int>(tbb::info::default_concurrency());
-  if (threads < 0) {
-    std::cerr << "polydem-solve: --threads " << threads << ": expected 0 (all " << available
+  if (in.threads < 0) {
+    std::cerr << "polydem-solve: --threads " << in.threads << ": expected 0 (all " << available
               << " available cores) or a positive count (see --help)\n";
     return kExitInput;
   }
-  if (threads > available) {
-    if (!quiet)
-      std::cerr << "polydem-solve: --threads " << threads << ": only " << available
+  if (in.threads > available) {
+    if (!in.quiet)
+      std::cerr << "polydem-solve: --threads " << in.threads << ": only " << available
                 << " cores are available; using " << available << "\n";
-    threads = available;
+    in.threads = available;
   }
   std::ostringstream command_line;
   for (int i = 0; i < argc; ++i) command_line << (i ? " " : "") << argv[i];
 
-  polydem::RunOptions options;
-  options.output_directory = resuming          ? fs::path(vm["resume"].as<std::string>())
+  polydem::RunOptions& options = in.options;
+  options.output_directory = in.resuming        ? fs::path(vm["resume"].as<std::string>())
                              : vm.count("out") ? fs::path(vm["out"].as<std::string>())
-                                               : fs::path("runs") / fs::path(scene_path).stem();
+                                               : fs::path("runs") / fs::path(in.scene_path).stem();
   options.overwrite = vm.count("overwrite") > 0;
-  options.progress = !quiet && isatty(STDERR_FILENO);
+  options.progress = !in.quiet && isatty(STDERR_FILENO);
   options.command_line = command_line.str();
   const double log_interval = vm["log-interval"].as<double>();
   if (!(log_interval >= 0.0) || !std::isfinite(log_interval)) {
@@ -274,102 +294,156 @@ int main(int argc, char** argv) {
               << ": expected a number of seconds >= 0 (0: no log lines) (see --help)\n";
     return kExitInput;
   }
-  options.log_interval = quiet || options.progress ? 0.0 : log_interval;
+  options.log_interval = in.quiet || options.progress ? 0.0 : log_interval;
+  return std::nullopt;
+}
+
+// The state a resumed run or a branch starts from; no checkpoint for a new run.
+struct StartingState {
+  std::optional<polydem::Checkpoint> checkpoint;
+  fs::path checkpoint_file;
+  fs::path branch_parent;
+  polydem::BranchOrigin branch_origin;  // set by load_checked_scene for a branch
+};
+
+// Reads the checkpoint of --resume or --branch. A branch takes its parent's scene file and overrides,
+// with its own --set on top; a resume without a SCENE those its checkpoint recorded.
+StartingState find_starting_state(Invocation& in) {
+  StartingState start;
+  start.checkpoint_file = in.options.output_directory / polydem::contract::kCheckpointName;
+  if (in.branching) {
+    start.branch_parent = fs::absolute(in.branch_parent).lexically_normal();
+    start.checkpoint_file = polydem::branch_source(start.branch_parent);
+    std::error_code ec;
+    if (fs::equivalent(in.options.output_directory, start.branch_parent, ec))
+      throw polydem::InputError("--out " + in.options.output_directory.string() +
+                                ": a branch writes a new run directory, not its parent's");
+    start.checkpoint = polydem::read_checkpoint(start.checkpoint_file);
+    const std::string& parent_scene = start.checkpoint->origin.scene_file;
+    if (!in.scene_path.empty() && !fs::equivalent(in.scene_path, parent_scene, ec))
+      throw polydem::InputError(in.scene_path + ": a branch runs its parent's scene file (" + parent_scene +
+                                "); leave SCENE out and change keys with --set");
+    in.scene_path = parent_scene;
+    // The parent's overrides, then this branch's on top (a later --set of a key wins).
+    std::vector<std::string> mine = std::move(in.overrides);
+    in.overrides = start.checkpoint->origin.overrides;
+    in.overrides.insert(in.overrides.end(), mine.begin(), mine.end());
+  }
+  if (in.resuming) {
+    polydem::check_resumable(in.options.output_directory);
+    if (!fs::exists(start.checkpoint_file))
+      throw polydem::InputError(start.checkpoint_file.string() +
+                                ": no checkpoint to resume from (the run stopped before it wrote one); "
+                                "start the run again");
+    start.checkpoint = polydem::read_checkpoint(start.checkpoint_file);
+    if (in.scene_path.empty()) {
+      in.scene_path = start.checkpoint->origin.scene_file;
+      in.overrides = start.checkpoint->origin.overrides;
+    }
+  }
+  in.options.scene_file = fs::absolute(in.scene_path).string();
+  in.options.scene_overrides = in.overrides;
+  return start;
+}
+
+// The scene, with a notice if loading takes long, and checked against the checkpoint it continues:
+// a resume's must be of this scene and binary; a branch's may change only branchable keys.
+polydem::Scene load_checked_scene(const Invocation& in, StartingState& start) {
+  const auto load_start = std::chrono::steady_clock::now();
+  SlowStepNotice loading("polydem-solve: loading " + in.scene_path +
+                             " (a cluster template's mass properties or a large fill take seconds) ...\n",
+                         std::chrono::milliseconds(1000), !in.quiet);
+  polydem::Scene scene = polydem::load_scene(in.scene_path, in.overrides);
+  if (loading.finish())
+    std::cerr << "polydem-solve: scene loaded in "
+              << std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count()
+              << " s\n";
+  if (start.checkpoint && in.branching) {
+    start.branch_origin =
+        polydem::check_branch(*start.checkpoint, start.branch_parent, scene, start.checkpoint_file.string());
+    polydem::adapt_to_branch(*start.checkpoint, scene);
+    const polydem::CheckpointOrigin& o = start.checkpoint->origin;
+    if (!in.quiet && o.binary_hash != polydem::binary_hash())
+      std::cerr << "polydem-solve: the parent's checkpoint was written by another binary (hash "
+                << o.binary_hash << ", git " << o.git_commit
+                << "): the branch is a run of this one from the parent's state, the same as the parent "
+                << "only where the arithmetic is (run.json records both)\n";
+  } else if (start.checkpoint) {
+    polydem::check_checkpoint(*start.checkpoint,
+                              polydem::current_origin(scene, in.options.scene_file, in.overrides), scene,
+                              start.checkpoint_file.string());
+  }
+  return scene;
+}
+
+// The run directory made ready: a new run's emptied (or refused), a branch's given its parent's frames;
+// a resumed run's is left as it is. Points options at the state to start from.
+void prepare_run_directory(Invocation& in, StartingState& start) {
+  polydem::RunOptions& options = in.options;
+  if (in.branching) {
+    const std::vector<fs::path> frames = polydem::parent_frames(
+        start.branch_origin.parent, static_cast<int>(start.checkpoint->run.frame_times.size()));
+    polydem::prepare_output_directory(options.output_directory, options.overwrite);
+    polydem::take_parent_frames(frames, options.output_directory);
+    options.resume = &*start.checkpoint;
+    options.branch = &start.branch_origin;
+    if (!in.quiet) {
+      std::cerr << "polydem-solve: branching " << start.branch_origin.parent.string()
+                << " at t = " << start.checkpoint->world.time << " s (step " << start.checkpoint->world.step
+                << ") into " << options.output_directory.string() << ", changed:";
+      for (const std::string& c : start.branch_origin.changed) std::cerr << "\n  " << c;
+      if (start.branch_origin.changed.empty()) std::cerr << " nothing";
+      std::cerr << "\n";
+    }
+  } else if (start.checkpoint) {
+    options.resume = &*start.checkpoint;
+    if (!in.quiet)
+      std::cerr << "polydem-solve: resuming " << options.output_directory.string()
+                << " from its checkpoint at t = " << start.checkpoint->world.time << " s (step "
+                << start.checkpoint->world.step << ")\n";
+  } else {
+    polydem::prepare_output_directory(options.output_directory, options.overwrite);
+  }
+}
+
+void print_summary(const polydem::RunSummary& s, const polydem::Solver& solver) {
+  const polydem::HopperMass& m = s.final_mass;
+  std::cerr << "polydem-solve: " << s.steps << " steps in " << s.wall_seconds << " s ("
+            << s.body_steps / s.wall_seconds << " particle-steps/s), " << s.frames << " frames\n"
+            << "  mass in hopper " << polydem::ng_to_kg(m.in_hopper_ng) << " kg, discharged "
+            << polydem::ng_to_kg(m.discharged_ng) << " kg (" << m.bodies_discharged << " bodies)\n";
+  const polydem::PolyhedronWork& pairs = solver.polyhedron_pair_work();
+  const polydem::PolyhedronWork& walls = solver.polyhedron_wall_work();
+  if (pairs.plane_queries + walls.plane_queries > 0)
+    std::cerr << "  polyhedra: " << pairs.plane_queries << " pair plane searches, " << pairs.touching
+              << " touching, " << walls.plane_queries << " wall-triangle searches, " << walls.touching
+              << " wall contacts\n";
+  std::cerr << "  stage profile:\n" << solver.profile().table();
+  std::cout << "state hash " << polydem::hash_hex(s.state_hash) << "\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Invocation in;
+  if (const std::optional<int> exit_code = parse_command_line(argc, argv, in)) return *exit_code;
+  polydem::RunOptions& options = in.options;
   options.stop_signal = &g_stop_signal;
   std::signal(SIGXFSZ, SIG_IGN);
 
   try {
-    std::optional<polydem::Checkpoint> checkpoint;
-    fs::path checkpoint_file = options.output_directory / polydem::contract::kCheckpointName;
-    fs::path branch_parent;
-    polydem::BranchOrigin branch_origin;
-    if (branching) {
-      branch_parent = fs::absolute(vm["branch"].as<std::string>()).lexically_normal();
-      checkpoint_file = polydem::branch_source(branch_parent);
-      std::error_code ec;
-      if (fs::equivalent(options.output_directory, branch_parent, ec))
-        throw polydem::InputError("--out " + options.output_directory.string() +
-                                  ": a branch writes a new run directory, not its parent's");
-      checkpoint = polydem::read_checkpoint(checkpoint_file);
-      const std::string& parent_scene = checkpoint->origin.scene_file;
-      if (!scene_path.empty() && !fs::equivalent(scene_path, parent_scene, ec))
-        throw polydem::InputError(scene_path + ": a branch runs its parent's scene file (" + parent_scene +
-                                  "); leave SCENE out and change keys with --set");
-      scene_path = parent_scene;
-      // The parent's overrides, then this branch's on top (a later --set of a key wins).
-      std::vector<std::string> mine = std::move(overrides);
-      overrides = checkpoint->origin.overrides;
-      overrides.insert(overrides.end(), mine.begin(), mine.end());
-    }
-    if (resuming) {
-      polydem::check_resumable(options.output_directory);
-      if (!fs::exists(checkpoint_file))
-        throw polydem::InputError(checkpoint_file.string() +
-                                  ": no checkpoint to resume from (the run stopped before it wrote one); "
-                                  "start the run again");
-      checkpoint = polydem::read_checkpoint(checkpoint_file);
-      if (scene_path.empty()) {
-        scene_path = checkpoint->origin.scene_file;
-        overrides = checkpoint->origin.overrides;
-      }
-    }
-    options.scene_file = fs::absolute(scene_path).string();
-    options.scene_overrides = overrides;
-    const auto load_start = std::chrono::steady_clock::now();
-    SlowStepNotice loading("polydem-solve: loading " + scene_path +
-                               " (a cluster template's mass properties or a large fill take seconds) ...\n",
-                           std::chrono::milliseconds(1000), !quiet);
-    polydem::Scene scene = polydem::load_scene(scene_path, overrides);
-    if (loading.finish())
-      std::cerr << "polydem-solve: scene loaded in "
-                << std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count()
-                << " s\n";
-    if (checkpoint && branching) {
-      branch_origin = polydem::check_branch(*checkpoint, branch_parent, scene, checkpoint_file.string());
-      polydem::adapt_to_branch(*checkpoint, scene);
-      const polydem::CheckpointOrigin& o = checkpoint->origin;
-      if (!quiet && o.binary_hash != polydem::binary_hash())
-        std::cerr << "polydem-solve: the parent's checkpoint was written by another binary (hash "
-                  << o.binary_hash << ", git " << o.git_commit
-                  << "): the branch is a run of this one from the parent's state, the same as the parent "
-                  << "only where the arithmetic is (run.json records both)\n";
-    } else if (checkpoint) {
-      polydem::check_checkpoint(*checkpoint, polydem::current_origin(scene, options.scene_file, overrides),
-                                scene, checkpoint_file.string());
-    }
+    StartingState start = find_starting_state(in);
+    polydem::Scene scene = load_checked_scene(in, start);
     const std::size_t bodies = scene.bodies.size();
-    if (!quiet) {
+    if (!in.quiet) {
       for (const std::string& note : scene.notes) std::cerr << "polydem-solve: " << note << "\n";
     }
-    polydem::Solver solver(std::move(scene), threads);
+    polydem::Solver solver(std::move(scene), in.threads);
     // From here a signal must not kill the process between two files; before, nothing is on disk.
     install_signal_handlers();
-    if (branching) {
-      const std::vector<fs::path> frames =
-          polydem::parent_frames(branch_origin.parent, static_cast<int>(checkpoint->run.frame_times.size()));
-      polydem::prepare_output_directory(options.output_directory, options.overwrite);
-      polydem::take_parent_frames(frames, options.output_directory);
-      options.resume = &*checkpoint;
-      options.branch = &branch_origin;
-      if (!quiet) {
-        std::cerr << "polydem-solve: branching " << branch_origin.parent.string()
-                  << " at t = " << checkpoint->world.time << " s (step " << checkpoint->world.step
-                  << ") into " << options.output_directory.string() << ", changed:";
-        for (const std::string& c : branch_origin.changed) std::cerr << "\n  " << c;
-        if (branch_origin.changed.empty()) std::cerr << " nothing";
-        std::cerr << "\n";
-      }
-    } else if (checkpoint) {
-      options.resume = &*checkpoint;
-      if (!quiet)
-        std::cerr << "polydem-solve: resuming " << options.output_directory.string()
-                  << " from its checkpoint at t = " << checkpoint->world.time << " s (step "
-                  << checkpoint->world.step << ")\n";
-    } else {
-      polydem::prepare_output_directory(options.output_directory, options.overwrite);
-    }
-    if (!quiet) {
-      std::cerr << "polydem-solve: " << scene_path << ": " << bodies
+    prepare_run_directory(in, start);
+    if (!in.quiet) {
+      std::cerr << "polydem-solve: " << in.scene_path << ": " << bodies
                 << " bodies, dt = " << solver.scene().time_step << " s ("
                 << solver.shortest_contact_time() / solver.scene().time_step
                 << " steps per contact), end time " << solver.scene().end_time << " s, " << solver.threads()
@@ -383,21 +457,7 @@ int main(int argc, char** argv) {
                 << options.output_directory.string() << "\n";
       return 128 + s.interrupted_by;
     }
-    if (!quiet) {
-      const polydem::HopperMass& m = s.final_mass;
-      std::cerr << "polydem-solve: " << s.steps << " steps in " << s.wall_seconds << " s ("
-                << s.body_steps / s.wall_seconds << " particle-steps/s), " << s.frames << " frames\n"
-                << "  mass in hopper " << polydem::ng_to_kg(m.in_hopper_ng) << " kg, discharged "
-                << polydem::ng_to_kg(m.discharged_ng) << " kg (" << m.bodies_discharged << " bodies)\n";
-      const polydem::PolyhedronWork& pairs = solver.polyhedron_pair_work();
-      const polydem::PolyhedronWork& walls = solver.polyhedron_wall_work();
-      if (pairs.plane_queries + walls.plane_queries > 0)
-        std::cerr << "  polyhedra: " << pairs.plane_queries << " pair plane searches, " << pairs.touching
-                  << " touching, " << walls.plane_queries << " wall-triangle searches, " << walls.touching
-                  << " wall contacts\n";
-      std::cerr << "  stage profile:\n" << solver.profile().table();
-      std::cout << "state hash " << polydem::hash_hex(s.state_hash) << "\n";
-    }
+    if (!in.quiet) print_summary(s, solver);
   } catch (const polydem::InputError& e) {
     std::cerr << "polydem-solve: error: " << e.what() << "\n";
     return kExitInput;
