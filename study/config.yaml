@@ -33,9 +33,15 @@ zones_options: ""
 threads_per_run: 1
 
 # For the time estimate printed before the start (study/estimate.py): the per-shape speeds, and the mean
-# fraction of the bodies still in the simulation after the gate opens, measured on the design-1 sphere
-# run to 20 s (4.46e8 body-steps for 1930 bodies: 0.097 after the opening).
+# fraction of the bodies still in the simulation after the gate opens, counted to 20 s (a run stopped
+# earlier has none left after its stop). Measured on the design-1 sphere run to 20 s (4.46e8 body-steps
+# for 1930 bodies: 0.097 after the opening); the design-1 runs of CLS1-3 and PS1-2 gave 0.08-0.10 with
+# their flow stops, those of design 2 0.13-0.21.
 speeds: study/speeds.json
 alive_fraction: 0.1
+# Shapes whose flat-bottomed runs (designs 1-2) keep much more: the 15 kg cube bed of design 1 held 40 %
+# of its bodies from 4.2 s on (d1-ps3 to 7.3 s: 0.165 so far; with that count held to 20 s, 0.43).
+alive_fraction_flat:
+  ps3: 0.43
 two_thread_speedup: 1.0            # of a 2-thread run over a 1-thread run (bench_threads.sh)
 cores: 2                           # for the estimate when snakemake does not say (its --cores wins)

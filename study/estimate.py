@@ -3,7 +3,8 @@
 
 A run of N bodies costs N body-steps per step until the gate starts to open, then on average
 alive_fraction * N per step to its end time (bodies leave through the orifice; the fraction is measured
-from a finished run, see study/config.yaml). Its wall time is that cost divided by the shape's speed in
+from finished runs, see study/config.yaml; a shape that keeps part of its fill in a flat-bottomed
+hopper has its own, alive_fraction_flat, for designs 1-2). Its wall time is that cost divided by the shape's speed in
 body-steps per second (study/speeds.json, written by study/measure_speeds.py: a settled design-1 bed,
 one thread). Runs that stop early (flow stopped, hopper empty) take less, so this is an upper bound for
 them. Where the results tree already holds finished runs of a shape (approach #2), a run of that shape
@@ -34,8 +35,19 @@ def run_matrix(config):
     return [r for r in names if not only or r[0] in only]
 
 
-def run_seconds(config, speeds, shape):
-    """Estimated wall seconds of one run of this shape at one thread (None when no speed is known)."""
+def alive_fraction(config, shape, design=None):
+    """The mean share of a run's bodies still simulated after the opening: the shape's figure for a
+    flat-bottomed hopper (designs 1-2, config alive_fraction_flat) where one is given, else the
+    study-wide alive_fraction."""
+    flat = config.get("alive_fraction_flat") or {}
+    if design in (1, 2) and shape in flat:
+        return flat[shape]
+    return config["alive_fraction"]
+
+
+def run_seconds(config, speeds, shape, design=None):
+    """Estimated wall seconds of one run of this shape (in this design, when given) at one thread (None
+    when no speed is known)."""
     speed = speeds.get(shape)
     if speed is None:
         return None
@@ -43,7 +55,7 @@ def run_seconds(config, speeds, shape):
     dt = speed["time_step_s"]
     before = config["gate_open_start"] / dt
     after = max(0.0, config["end_time"] - config["gate_open_start"]) / dt
-    body_steps = bodies * (before + config["alive_fraction"] * after)
+    body_steps = bodies * (before + alive_fraction(config, shape, design) * after)
     return body_steps / speed["body_steps_per_second"]
 
 
@@ -68,7 +80,7 @@ def estimate(config, root, out=sys.stderr, done=(), measured=None):
         if measured.get(shape):
             seconds = sum(measured[shape]) / len(measured[shape])
         else:
-            seconds = run_seconds(config, speeds, shape)
+            seconds = run_seconds(config, speeds, shape, design)
         if seconds is None:
             unknown.append(name)
             continue

@@ -16,3 +16,6 @@ tables_options: "--horizon 1.2 --window-offset 0 --window-length 0.1 --short-win
 # Zones over the slug's exit (0.3-0.4 s), with the thresholds lowered to a bed of a few dozen bodies.
 zones_options: "--window-start 0.3 --window-length 0.1 --min-bodies 5 --min-occupancy 0.1"
 alive_fraction: 0.5
+# The quick runs are too short for the flat-bottom cube bed to differ (config.yaml's figure is for 20 s).
+alive_fraction_flat:
+  ps3: 0.5

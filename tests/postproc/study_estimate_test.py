@@ -36,6 +36,17 @@ with tempfile.TemporaryDirectory() as root:
     wall = estimate.estimate(mixed, root, out=io.StringIO())
     if abs(wall - long_run) > 1e-9 * long_run:
         failures.append("a long and a short run: wall %.1f s, expected the long run's %.1f s" % (wall, long_run))
+    # A shape's own fraction for a flat-bottomed hopper (designs 1-2) sets the work after the opening
+    # there, and only there: 1 s before it and 19 s after, at 0.1 or 0.4 of the bodies.
+    flat = dict(mixed, alive_fraction_flat={"ps3": 0.4})
+    for design, fraction in ((1, 0.4), (2, 0.4), (3, 0.1), (6, 0.1)):
+        seconds = estimate.run_seconds(flat, speeds, "ps3", design)
+        expected = estimate.BODIES_15KG["ps3"] * (1.0 + fraction * 19.0) / 1.0e-5 / 1.0e5
+        if abs(seconds - expected) > 1e-9 * expected:
+            failures.append("ps3 in design %d: %.1f s, expected %.1f s (alive fraction %.1f)"
+                            % (design, seconds, expected, fraction))
+    if abs(estimate.run_seconds(flat, speeds, "sphere", 1) - one) > 1e-9 * one:
+        failures.append("a shape without its own flat fraction did not take the study-wide one")
     # Finished runs are measured from their run.json (last frame-timeline row's cpu_s); a run still
     # running, or a directory without a readable run.json, is not counted.
     results = os.path.join(root, "results")
