@@ -979,6 +979,14 @@ Scene build_scene(const Values& v, const std::string& label) {
   scene.walls = std::move(geo.walls);
   add_wall_meshes(v, scene);
   read_run_controls(v, d, geo, scene.templates.back(), scene);
+  // A sleeping body has zero velocity and does not creep, so the stop's energy and speed bounds hold
+  // sooner than in the awake bed (bench/time_vs_error/README.md, "Sleep in the 15 kg cube bed").
+  if (scene.sleep.enabled && scene.stop.enabled)
+    scene.notes.push_back(
+        "warning: world.sleep = on with stop.enabled = true: sleeping bodies do not creep, so the flow "
+        "stop can end a run whose awake bed would still discharge (the design-1 cube bed asleep stopped "
+        "at 5.70 s with 6.002 kg; awake it held 5.919 kg at 7.35 s and was still discharging); for a "
+        "residual, run awake");
   fill_scene(v, read_fill_spec(v), d, geo, scene);
   choose_time_step(v, auto_step, scene);
   resolve_inputs(v, hopper, scene);

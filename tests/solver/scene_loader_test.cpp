@@ -145,6 +145,20 @@ TEST(SceneLoader, TimeStepTooCoarseForTheContact) {
   EXPECT_EQ(error_of(base_text(), {"time.dt=1e-4", "time.allow_coarse_step=true"}), "");
 }
 
+// Sleep brings the flow stop forward (bench/time_vs_error/README.md): the loader says so when both are on.
+TEST(SceneLoader, SleepWithTheFlowStopIsWarnedOf) {
+  auto warned = [](const std::vector<std::string>& overrides) {
+    const Scene scene =
+        load_scene_text(base_text(), "bad.cfg", std::string(POLYDEM_SOURCE_DIR) + "/hoppers", overrides);
+    return std::any_of(scene.notes.begin(), scene.notes.end(), [](const std::string& n) {
+      return n.rfind("warning: world.sleep = on with stop.enabled = true", 0) == 0;
+    });
+  };
+  EXPECT_TRUE(warned({"world.sleep=on", "stop.enabled=true"}));
+  EXPECT_FALSE(warned({"world.sleep=on", "stop.enabled=false"}));
+  EXPECT_FALSE(warned({"world.sleep=off", "stop.enabled=true"}));
+}
+
 TEST(SceneLoader, OverridesWin) {
   const Scene s = test::design1({"particles.friction=0.4", "fill.mass=1"});
   EXPECT_DOUBLE_EQ(s.particle_particle.friction, 0.4);
