@@ -3,8 +3,8 @@
 
 One line per run of the matrix (study/config.yaml, then any --configfile, then --only): finished (why
 it stopped, when, the mass left, its processor time), running (the simulated time reached of its end
-time, the mass in the hopper, processor time so far, and whether its process still lives on this
-machine), interrupted (where, and whether a checkpoint will let it resume), failed (the solver's error),
+time, the mass in the hopper, processor time so far, the processor time to its end time at the rate of
+its last second of simulated time, and whether its process still lives on this machine), interrupted (where, and whether a checkpoint will let it resume), failed (the solver's error),
 or not started. Then the totals and the estimate of what is left (study/estimate.py). A study
 runs for hours to days: this answers "how far along is it?" without reading logs.
 
@@ -74,6 +74,33 @@ def cpu_seconds(record):
         return None
 
 
+# The frames a projection looks back over: 1 s of simulated time at the study's 0.05 s frame interval.
+RECENT_FRAMES = 20
+
+
+def remaining_text(record):
+    """For a run not yet ended: the processor time it needs to its end time at the rate of its last
+    RECENT_FRAMES frames (a bed's cost per simulated second changes as it drains, so the mean since the
+    start would mislead), as text; empty without two frames of the timeline to measure from."""
+    try:
+        timeline = record["frame_timeline"]
+        t_col, cpu_col = timeline["columns"].index("time_s"), timeline["columns"].index("cpu_s")
+        rows = timeline["rows"]
+        last, first = rows[-1], rows[max(0, len(rows) - 1 - RECENT_FRAMES)]
+        span = float(last[t_col]) - float(first[t_col])
+        per_second = (float(last[cpu_col]) - float(first[cpu_col])) / span
+        left = float(record["end_time_s"]) - float(last[t_col])
+    except (KeyError, IndexError, TypeError, ValueError, ZeroDivisionError):
+        return ""
+    if not (span > 0.0 and per_second >= 0.0 and left >= 0.0):
+        return ""
+    stop = record.get("stop") if isinstance(record.get("stop"), dict) else {}
+    early = "; less if the flow stop ends it" if stop.get("enabled") is True else ""
+    return "; about %s more to %g s at the rate of its last %.2g s (%s per simulated second%s)" % (
+        estimate.duration(left * per_second), float(record["end_time_s"]), span,
+        estimate.duration(per_second), early)
+
+
 def hopper_mass_now(directory):
     """The mass in the hopper on the last complete row of the run's mass.csv (run.json holds it only once
     the run has ended), as text; "?" without one."""
@@ -122,8 +149,8 @@ def describe(results, run):
     if status == "running":
         alive = process_alive(record.get("process"))
         updated = record.get("updated_at_utc", "?")
-        text = "t = %s of %s s, %s kg in the hopper, %s of processor time so far, record of %s" % (
-            t, end, mass, cpu_text, updated)
+        text = "t = %s of %s s, %s kg in the hopper, %s of processor time so far%s, record of %s" % (
+            t, end, mass, cpu_text, remaining_text(record), updated)
         if alive is False:
             return "stale", text + "; its process is gone (killed?): the workflow redoes it" + (
                 " from its checkpoint" if os.path.exists(os.path.join(directory, "checkpoint.bin")) else "")

@@ -33,7 +33,13 @@ def process(pid, ticks):
 runs = {
     "d1-sphere": record("finished", 6.2, 100.0, mass_in_hopper_kg=1.5,
                         stop={"reason": "flow_stopped", "time_s": 6.2}),
-    "d2-sphere": record("running", 3.0, 50.0, process=process(os.getpid(), own_ticks)),
+    # Its last frames cost 10 s of processor time per simulated second, after a dearer start: 17 s to
+    # go at that rate.
+    "d2-sphere": record("running", 3.0, 50.0, process=process(os.getpid(), own_ticks),
+                        end_time_s=4.7, stop={"enabled": True},
+                        frame_timeline={"columns": ["time_s", "wall_s", "cpu_s"],
+                                        "rows": [[0.0, 0.0, 0.0], [1.0, 30.0, 30.0]] +
+                                                [[1.0 + 0.1 * k, 0.0, 30.0 + k] for k in range(1, 21)]}),
     "d3-sphere": record("running", 2.0, 40.0, process=process(os.getpid(), str(int(own_ticks) + 1))),
     "d4-sphere": record("interrupted", 4.0, 60.0, interrupted={"signal": "SIGTERM"}),
     "d5-sphere": record("failed", 0.5, 5.0, error="scene.cfg:3: bad value"),
@@ -60,7 +66,9 @@ with tempfile.TemporaryDirectory() as root:
     lines = {line.split()[0]: line for line in out.stdout.splitlines() if line.startswith("d")}
     expected = {
         "d1-sphere": ["finished", "flow_stopped at 6.200 s", "1.500 kg left", "1m40s of processor time"],
-        "d2-sphere": ["running", "t = 3.000 of 20 s", "7.250 kg in the hopper", "50s of processor time so far"],
+        "d2-sphere": ["running", "t = 3.000 of 4.7 s", "7.250 kg in the hopper", "50s of processor time so far",
+                      "about 17s more to 4.7 s at the rate of its last 2 s (10s per simulated second; less if "
+                      "the flow stop ends it)"],
         "d3-sphere": ["stale", "its process is gone", "from its checkpoint"],
         "d4-sphere": ["interrupted", "by SIGTERM at t = 4.000", "7.250 kg", "resumes from its checkpoint"],
         "d5-sphere": ["failed", "scene.cfg:3: bad value"],
