@@ -3,14 +3,15 @@
 
 A run of N bodies costs N body-steps per step until the gate starts to open, then on average
 alive_fraction * N per step to its end time (bodies leave through the orifice; the fraction is measured
-from finished runs, see study/config.yaml; a shape that keeps part of its fill in a flat-bottomed
-hopper has its own, alive_fraction_flat, for designs 1-2). Its wall time is that cost divided by the shape's speed in
-body-steps per second (study/speeds.json, written by study/measure_speeds.py: a settled design-1 bed,
-one thread). Runs that stop early (flow stopped, hopper empty) take less, so this is an upper bound for
-them. Where the results tree already holds finished runs of a shape (approach #2), a run of that shape
-to do is instead given their mean processor time: the cost of the study's own beds through the whole
-discharge, which a small settled bed only approximates (it over-weights wall contacts; for polyhedra it
-came out low). Prints one line per shape and the matrix's total for the given cores and threads per run.
+from finished runs, see study/config.yaml; a shape that keeps part of its fill in a flat-bottomed hopper
+has its own, alive_fraction_flat, for designs 1-2). Its wall time is that cost divided by the shape's
+speed in body-steps per second (study/speeds.json, written by study/measure_speeds.py: a settled design-1
+bed, one thread). Runs that stop early (flow stopped, hopper empty) take less, so this is an upper bound
+for them. Where the results tree already holds finished runs of a shape (approach #2), a run of that
+shape to do is instead given their mean processor time: the cost of the study's own beds through the
+whole discharge, which a small settled bed only approximates (it over-weights wall contacts; for
+polyhedra it came out low). Prints one line per shape and the matrix's total for the given cores and
+threads per run.
 
 usage: study/estimate.py [--configfile study/config.yaml] [--configfile study/quick.yaml ...] [--results DIR]
 (--results: the finished runs of that tree are summed from their run.json, left out of the estimate, and

@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
 """Where each run of the study stands, read from the run directories of a results tree.
 
-One line per run of the matrix (study/config.yaml, then any --configfile, then --only): finished (why
-it stopped, when, the mass left, its processor time), running (the simulated time reached of its end
-time, the mass in the hopper, processor time so far, the processor time to its end time at the rate of
-its last second of simulated time, and whether its process still lives on this machine), interrupted (where, and whether a checkpoint will let it resume), failed (the solver's error),
-or not started. Then the totals and the estimate of what is left (study/estimate.py). A study
-runs for hours to days: this answers "how far along is it?" without reading logs.
+One line per run of the matrix (study/config.yaml, then any --configfile, then --only): finished (why it
+stopped, when, the mass left, its processor time), running (the simulated time reached of its end time,
+the mass in the hopper, processor time so far, the processor time to its end time at the rate of its last
+second of simulated time, and whether its process still lives on this machine), interrupted (where, and
+whether a checkpoint will let it resume), failed (the solver's error), or not started. Then the totals
+and the estimate of what is left (study/estimate.py). A study runs for hours to days: this answers "how
+far along is it?" without reading logs.
 
 A run.json that says "running" is the solver's own record, rewritten at every frame; its process is
 alive when run.json's pid exists on this host and boot with the start time the solver recorded (a pid
