@@ -259,7 +259,8 @@ std::optional<int> parse_command_line(int argc, char** argv, Invocation& in) {
   if (in.branching) in.branch_parent = vm["branch"].as<std::string>();
   in.quiet = vm.count("quiet") > 0;
   if (vm.count("set")) in.overrides = vm["set"].as<std::vector<std::string>>();
-  if (vm.count("end-time")) in.overrides.push_back("time.end_time=" + exact_text(vm["end-time"].as<double>()));
+  if (vm.count("end-time"))
+    in.overrides.push_back("time.end_time=" + exact_text(vm["end-time"].as<double>()));
   if (vm.count("frame-interval"))
     in.overrides.push_back("output.frame_interval=" + exact_text(vm["frame-interval"].as<double>()));
 
@@ -282,7 +283,7 @@ std::optional<int> parse_command_line(int argc, char** argv, Invocation& in) {
   for (int i = 0; i < argc; ++i) command_line << (i ? " " : "") << argv[i];
 
   polydem::RunOptions& options = in.options;
-  options.output_directory = in.resuming        ? fs::path(vm["resume"].as<std::string>())
+  options.output_directory = in.resuming       ? fs::path(vm["resume"].as<std::string>())
                              : vm.count("out") ? fs::path(vm["out"].as<std::string>())
                                                : fs::path("runs") / fs::path(in.scene_path).stem();
   options.overwrite = vm.count("overwrite") > 0;

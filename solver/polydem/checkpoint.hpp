@@ -17,9 +17,9 @@
 // (checkpoint.cpp, the io() functions) and that description both writes and reads it.
 //
 // A checkpoint is refused (InputError, the CLI's exit 2) when it is truncated or corrupt (length, checksum),
-// of a format version this binary does not read, written by another binary (a resume is bitwise only in the same code), for
-// another scene (input hash), or when its state does not fit the scene (array sizes, templates, pair
-// indices).
+// of a format version this binary does not read, written by another binary (a resume is bitwise only in the
+// same code), for another scene (input hash), or when its state does not fit the scene (array sizes,
+// templates, pair indices).
 #pragma once
 
 #include <array>

@@ -453,7 +453,8 @@ class RunDriver {
         criterion_(scene_.stop),
         dir_(options.output_directory),
         total_steps_(std::llround(scene_.end_time / scene_.time_step)),
-        frame_every_(std::max<std::int64_t>(1, std::llround(scene_.output.frame_interval / scene_.time_step))),
+        frame_every_(
+            std::max<std::int64_t>(1, std::llround(scene_.output.frame_interval / scene_.time_step))),
         mass_every_(std::max<std::int64_t>(1, std::llround(scene_.output.mass_interval / scene_.time_step))),
         slack_(0.5 * scene_.time_step),
         earliest_stop_(scene_.probe.gate_open_end + criterion_.margin),
@@ -487,7 +488,9 @@ class RunDriver {
   std::string encode_state();
   void save_checkpoint();
   void write_frame();
-  void write_running() { write_run_json(dir_, solver_, options_, summary_, provenance_, stop_, "running", ""); }
+  void write_running() {
+    write_run_json(dir_, solver_, options_, summary_, provenance_, stop_, "running", "");
+  }
   void finish(const std::string& status, const std::string& error);
   void record_output_failure(const OutputError& e);
   bool stop_requested() const { return options_.stop_signal != nullptr && *options_.stop_signal != 0; }
@@ -771,7 +774,8 @@ RunSummary RunDriver::run() {
       if (k % frame_every_ == 0 || k == total_steps_ || stopping) write_frame();
       if (stopping) break;
       if ((k & 255) == 0 && scene_.output.checkpoint_interval > 0.0 &&
-          std::chrono::duration<double>(clock::now() - last_checkpoint_).count() >= scene_.output.checkpoint_interval) {
+          std::chrono::duration<double>(clock::now() - last_checkpoint_).count() >=
+              scene_.output.checkpoint_interval) {
         save_checkpoint();
         write_running();
       }

@@ -685,11 +685,13 @@ HopperKeys read_hopper(const Values& v) {
   d.gate_margin = v.real("hopper.gate_margin");
   (void)v.integer("hopper.design");
   if (d.orifice_width >= d.width)
-    v.fail(h.width_key, "orifice (" + v.raw(h.width_key) + " m) must be narrower than the box (hopper.width = " +
-                            v.raw("hopper.width") + " m)");
+    v.fail(h.width_key, "orifice (" + v.raw(h.width_key) +
+                            " m) must be narrower than the box (hopper.width = " + v.raw("hopper.width") +
+                            " m)");
   if (d.orifice_depth >= d.depth)
-    v.fail(h.depth_key, "orifice (" + v.raw(h.depth_key) + " m) must be narrower than the box (hopper.depth = " +
-                            v.raw("hopper.depth") + " m)");
+    v.fail(h.depth_key, "orifice (" + v.raw(h.depth_key) +
+                            " m) must be narrower than the box (hopper.depth = " + v.raw("hopper.depth") +
+                            " m)");
   if (d.gate_open_end <= d.gate_open_start)
     v.fail("hopper.gate_open_end",
            "must be later than hopper.gate_open_start (" + v.raw("hopper.gate_open_start") + " s)");
@@ -739,8 +741,8 @@ void read_particles(const Values& v, const HopperDesign& d, Scene& scene) {
   // A named file (shape = cluster or polyhedron) is particles.shape_file; a shipped one is found by name.
   const bool named = shape == "cluster" || shape == "polyhedron";
   const std::string shipped = cluster ? shape + ".clu" : shape == "ps3" ? "cube.obj" : shape + ".obj";
-  const std::filesystem::path file = named ? v.path("particles.shape_file", v.raw("particles.shape_file"))
-                                           : shipped_shape_file(v, shipped);
+  const std::filesystem::path file =
+      named ? v.path("particles.shape_file", v.raw("particles.shape_file")) : shipped_shape_file(v, shipped);
   if (file.empty())
     v.fail("particles.shape_file",
            cluster ? "shape = cluster needs a template file" : "shape = polyhedron needs a mesh file");
@@ -751,9 +753,9 @@ void read_particles(const Values& v, const HopperDesign& d, Scene& scene) {
   // Read before the file, whose errors are reported against the shape's key: a bad scale is its own.
   const double scale = v.real("particles.shape_scale");
   try {
-    scene.templates.push_back(cluster ? load_cluster_template(file.string(), shape, density, scale)
-                                      : load_polyhedron_template(file.string(), shape, density, scale,
-                                                                 sizing == "circumscribed"));
+    scene.templates.push_back(
+        cluster ? load_cluster_template(file.string(), shape, density, scale)
+                : load_polyhedron_template(file.string(), shape, density, scale, sizing == "circumscribed"));
   } catch (const InputError& e) {
     v.fail(named ? "particles.shape_file" : "particles.shape", e.what());
   }
@@ -898,9 +900,9 @@ void fill_scene(const Values& v, const FillSpec& fill, const HopperDesign& d, co
   std::size_t poured = 0;
   for (const InsertionBatch& b : scene.insertions) poured += b.bodies.size();
   const std::size_t total = scene.bodies.size() + poured;
-  const double depth = bed_depth_estimate(geo.interior, geo.floor_z,
-                                          static_cast<double>(total) * shape.mass / shape.density,
-                                          kEstimatedSolidFraction);
+  const double depth =
+      bed_depth_estimate(geo.interior, geo.floor_z, static_cast<double>(total) * shape.mass / shape.density,
+                         kEstimatedSolidFraction);
   std::ostringstream note;
   note << "fill: " << total << " bodies of " << shape.mass * 1e3 << " g (" << total * shape.mass << " kg): ";
   if (poured == 0) {
@@ -908,9 +910,9 @@ void fill_scene(const Values& v, const FillSpec& fill, const HopperDesign& d, co
   } else {
     scene.insertion_deadline = d.gate_open_start;
     note << scene.bodies.size() << " on the lattice at t = 0, " << poured << " poured in "
-         << scene.insertions.size() << " batch(es) once the bed has settled below z = "
-         << scene.insertions.front().clear_below << " m (all before the gate opens at " << d.gate_open_start
-         << " s)";
+         << scene.insertions.size()
+         << " batch(es) once the bed has settled below z = " << scene.insertions.front().clear_below
+         << " m (all before the gate opens at " << d.gate_open_start << " s)";
   }
   if (std::isfinite(depth))
     note << "; settled at a solid fraction of " << kEstimatedSolidFraction << " the bed would stand about "
