@@ -27,7 +27,8 @@ HopperContent hopper_content(const ParticleFrame& frame);
 // The hopper content of every particle frame of a run, ascending in time; one array per field.
 struct HopperSeries {
   std::filesystem::path run_dir;
-  // Run constants from the frames' field data, checked identical in every frame.
+  // From the frames' field data. The gate time is checked identical in every frame; the initial mass is
+  // the whole fill, the last frame's (a pour adds to it before the gate opens; hopper_mass.cpp).
   double initial_mass = 0.0;        // kg
   double gate_open_end_time = 0.0;  // s
 

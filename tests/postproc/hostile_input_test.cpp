@@ -277,9 +277,11 @@ TEST_F(MixedRuns, AFrameCopiedFromAnotherRunIsRefused) {
   fs::copy_file(other_dir() / "particles_000005.vtu", frame(5), fs::copy_options::overwrite_existing);
   const PostResult result = discharge(scratch_, run_dir());
   EXPECT_EQ(result.exit_code, 2);
-  EXPECT_EQ(result.err,
-            "polydem-post discharge: " + frame(5).string() +
-                ": field data 'initial_mass' is 7.5 but 10 in the first frame; it is a run constant\n");
+  EXPECT_EQ(
+      result.err,
+      "polydem-post discharge: " + frame(5).string() +
+          ": field data 'initial_mass' is 7.5 but 10 in the frame before; it is a run constant once the gate "
+          "is open\n");
 }
 
 TEST_F(MixedRuns, TwoRunsFramesInterleavedAreRefused) {

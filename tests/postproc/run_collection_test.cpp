@@ -204,12 +204,42 @@ TEST(HopperSeries, FrameTimeMustMatchTheCollection) {
 TEST(HopperSeries, RunConstantsMustNotChange) {
   ScratchDir dir;
   LinearDischarge run;
-  run.frame_count = 3;
+  run.frame_count = 7;  // to 0.3 s; the gate is open at 0.2 s
   write_linear_discharge_run(dir.path(), run);
   SyntheticRunSettings changed = run.settings;
   changed.initial_mass = 9.0;
-  write_particle_frame(dir.path() / "particles_000002.vtu", run.frames()[2], changed);
-  EXPECT_NE(series_error(dir.path()).find("'initial_mass' is 9 but 10 in the first frame"), std::string::npos)
+  write_particle_frame(dir.path() / "particles_000006.vtu", run.frames()[6], changed);
+  EXPECT_NE(series_error(dir.path())
+                .find("'initial_mass' is 9 but 10 in the frame before; it is a run "
+                      "constant once the gate is open"),
+            std::string::npos)
+      << series_error(dir.path());
+  // Grown after the gate opened: no pour can have added it.
+  changed.initial_mass = 11.0;
+  write_particle_frame(dir.path() / "particles_000006.vtu", run.frames()[6], changed);
+  EXPECT_NE(series_error(dir.path()).find("'initial_mass' is 11 but 10 in the frame before"),
+            std::string::npos)
+      << series_error(dir.path());
+}
+
+// A pour (fill.pour) adds bodies, and initial mass, after t = 0 and before the gate opens: the series
+// accepts a field that grows then, and takes the whole fill, the last frame's, as the initial mass. Falling,
+// it is refused.
+TEST(HopperSeries, APourGrowsTheInitialMassBeforeTheGateOpens) {
+  ScratchDir dir;
+  LinearDischarge run;
+  run.frame_count = 5;  // 0, 0.05, 0.1, 0.15, 0.2 s; the gate is open at 0.2 s
+  write_linear_discharge_run(dir.path(), run);
+  SyntheticRunSettings before_pour = run.settings;
+  before_pour.initial_mass = 8.0;
+  write_particle_frame(dir.path() / "particles_000000.vtu", run.frames()[0], before_pour);
+  EXPECT_EQ(series_error(dir.path()), "");
+  EXPECT_EQ(read_hopper_series(dir.path()).initial_mass, 10.0);
+  SyntheticRunSettings fallen = run.settings;
+  fallen.initial_mass = 9.0;  // after 10 at 0.05 s
+  write_particle_frame(dir.path() / "particles_000002.vtu", run.frames()[2], fallen);
+  EXPECT_NE(series_error(dir.path()).find("'initial_mass' is 9 but 10 in the frame before; it only grows"),
+            std::string::npos)
       << series_error(dir.path());
 }
 
