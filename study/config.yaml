@@ -40,8 +40,8 @@ threads_per_run: 1
 speeds: study/speeds.json
 alive_fraction: 0.1
 # Shapes whose flat-bottomed runs (designs 1-2) keep much more: the 15 kg cube bed of design 1 held 40 %
-# of its bodies from 4.2 s on (d1-ps3 to 7.3 s: 0.165 so far; with that count held to 20 s, 0.43).
+# of its bodies from 4.2 s to its flow stop at 8.7 s (d1-ps3: 0.195; it took 5 h 37 min of one core).
 alive_fraction_flat:
-  ps3: 0.43
+  ps3: 0.2
 two_thread_speedup: 1.0            # of a 2-thread run over a 1-thread run (bench_threads.sh)
 cores: 2                           # for the estimate when snakemake does not say (its --cores wins)
