@@ -491,6 +491,7 @@ class RunDriver {
   void write_running() {
     write_run_json(dir_, solver_, options_, summary_, provenance_, stop_, "running", "");
   }
+  void summarize_end();
   void finish(const std::string& status, const std::string& error);
   void record_output_failure(const OutputError& e);
   bool stop_requested() const { return options_.stop_signal != nullptr && *options_.stop_signal != 0; }
@@ -632,12 +633,17 @@ void RunDriver::write_frame() {
   write_running();
 }
 
-void RunDriver::finish(const std::string& status, const std::string& error) {
+// The summary's figures of where the run stands, for the last run.json of a run that ends here.
+void RunDriver::summarize_end() {
   summary_.wall_seconds = elapsed();
-  summary_.state_hash = solver_.state_hash();
   summary_.frames = frames_.frames_written();
   summary_.final_mass = solver_.hopper_mass();
   summary_.stop_time = solver_.world().time;
+}
+
+void RunDriver::finish(const std::string& status, const std::string& error) {
+  summarize_end();
+  summary_.state_hash = solver_.state_hash();
   if (mass_.last_step() != solver_.world().step) mass_.add(solver_);
   mass_.save(dir_);
   write_run_json(dir_, solver_, options_, summary_, provenance_, stop_, status, error);
@@ -646,10 +652,7 @@ void RunDriver::finish(const std::string& status, const std::string& error) {
 // After a failed write the disk may be full: record the failure in run.json if it still fits (it is
 // small and rewritten in place), else the previous run.json, "running", stays; neither says finished.
 void RunDriver::record_output_failure(const OutputError& e) {
-  summary_.wall_seconds = elapsed();
-  summary_.frames = frames_.frames_written();
-  summary_.final_mass = solver_.hopper_mass();
-  summary_.stop_time = solver_.world().time;
+  summarize_end();
   try {
     write_run_json(dir_, solver_, options_, summary_, provenance_, stop_, "failed", e.what());
   } catch (const OutputError&) {
