@@ -927,11 +927,23 @@ void choose_time_step(const Values& v, bool auto_step, Scene& scene) {
   if (auto_step) {
     const ShortestContact c = shortest_contact(scene);
     const double interval = scene.output.mass_interval;
-    scene.time_step = interval / std::ceil(interval / (c.duration / kAutoStepsPerContact));
+    const double contact_step = c.duration / kAutoStepsPerContact;
+    scene.time_step = interval / std::ceil(interval / contact_step);
     std::ostringstream note;
     note << "time.dt = auto: " << scene.time_step << " s (shortest contact " << c.pair
          << ", t_c = " << c.duration << " s, / " << kAutoStepsPerContact << ")";
     scene.notes.push_back(note.str());
+    // The step divides the mass interval, so an interval shorter than the contact's step sets the step
+    // itself: the run is then that many times dearer than its contacts need.
+    if (interval < contact_step) {
+      std::ostringstream warning;
+      warning << "warning: time.dt = auto follows output.mass_interval = " << interval
+              << " s, below the contact's step of " << contact_step << " s, so the run takes "
+              << std::setprecision(3) << contact_step / interval
+              << " times the steps its contacts need; a mass_interval of at least " << contact_step
+              << " s lets the contact set the step";
+      scene.notes.push_back(warning.str());
+    }
   }
   if (scene.output.frame_interval < scene.time_step)
     v.fail("output.frame_interval", "must be at least time.dt");

@@ -145,6 +145,26 @@ TEST(SceneLoader, TimeStepTooCoarseForTheContact) {
   EXPECT_EQ(error_of(base_text(), {"time.dt=1e-4", "time.allow_coarse_step=true"}), "");
 }
 
+// With time.dt = auto the step divides the mass interval, so a tiny interval sets a tiny step; the loader
+// says so, with the factor, rather than silently running the scene a thousand times dearer.
+TEST(SceneLoader, MassIntervalBelowTheContactStepIsWarnedOf) {
+  auto warning = [](const std::vector<std::string>& overrides) {
+    const Scene scene =
+        load_scene_text(base_text(), "bad.cfg", std::string(POLYDEM_SOURCE_DIR) + "/hoppers", overrides);
+    for (const std::string& n : scene.notes)
+      if (n.rfind("warning: time.dt = auto follows output.mass_interval", 0) == 0) return n;
+    return std::string();
+  };
+  const Scene fine = load_scene_text(base_text(), "bad.cfg", std::string(POLYDEM_SOURCE_DIR) + "/hoppers",
+                                     {"time.dt=auto", "output.mass_interval=1e-9"});
+  EXPECT_DOUBLE_EQ(fine.time_step, 1e-9);
+  const std::string w = warning({"time.dt=auto", "output.mass_interval=1e-9"});
+  EXPECT_NE(w.find("= 1e-09 s, below the contact's step of"), std::string::npos) << w;
+  EXPECT_EQ(warning({"time.dt=auto"}), "");
+  // A fixed step that the interval must match is refused as before, not warned of.
+  EXPECT_EQ(warning({"time.dt=1e-6", "output.mass_interval=1e-5"}), "");
+}
+
 // Sleep brings the flow stop forward (bench/time_vs_error/README.md): the loader says so when both are on.
 TEST(SceneLoader, SleepWithTheFlowStopIsWarnedOf) {
   auto warned = [](const std::vector<std::string>& overrides) {
