@@ -113,17 +113,18 @@ int main(int argc, char** argv) {
                 step0, bodies, steps, threads);
     std::printf("wall_s=%.4f cpu_s=%.4f us_per_step=%.2f body_steps_per_cpu_s=%.4g\n", wall, cpu,
                 1e6 * wall / static_cast<double>(steps), static_cast<double>(prof.body_steps) / cpu);
-    std::printf("%-18s %12s %12s %12s %10s %10s\n", "kind", "stage_s", "candidates", "touching", "points",
-                "ns_touch");
+    std::printf("%-18s %12s %12s %12s %10s %10s %12s\n", "kind", "stage_s", "candidates", "touching", "points",
+                "ns_touch", "searches");
     for (int k = 0; k < polydem::kPairKindCount; ++k) {
       const polydem::ContactWork& now = solver.work(static_cast<polydem::PairKind>(k));
       const long long touching = now.touching - before[k].touching;
       if (now.candidates == before[k].candidates) continue;
       const double stage = prof.*(polydem::pair_kinds()[k].profile);
-      std::printf("%-18s %12.4f %12lld %12lld %10lld %10.1f\n", kKindNames[k], stage,
+      std::printf("%-18s %12.4f %12lld %12lld %10lld %10.1f %12lld\n", kKindNames[k], stage,
                   static_cast<long long>(now.candidates - before[k].candidates), touching,
                   static_cast<long long>(now.contact_points - before[k].contact_points),
-                  touching > 0 ? 1e9 * stage / static_cast<double>(touching) : 0.0);
+                  touching > 0 ? 1e9 * stage / static_cast<double>(touching) : 0.0,
+                  static_cast<long long>(now.plane_queries - before[k].plane_queries));
     }
     std::printf("profile\n%s", prof.table().c_str());
     std::printf("state_hash=%s t=%.9g\n", polydem::hash_hex(solver.state_hash()).c_str(),

@@ -26,7 +26,7 @@ def replay(binary, checkpoint, steps, threads):
     kinds = {}
     for line in out.splitlines():
         parts = line.split()
-        if len(parts) == 6 and re.fullmatch(r"[a-z_]+", parts[0]) and parts[0] != "kind":
+        if len(parts) >= 6 and re.fullmatch(r"[a-z_]+", parts[0]) and parts[0] != "kind":
             try:
                 stage, touching = float(parts[1]), int(parts[3])
             except ValueError:
