@@ -8,10 +8,14 @@ cancel as far as interleaving can make them.
 usage: bench/replay_compare.py --base BIN --new BIN CHECKPOINT [--steps N] [--reps N] [--threads T]
 """
 import argparse
+import os
 import re
 import statistics
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from noise import spread, verdict  # noqa: E402
 
 
 def load1():
@@ -58,9 +62,16 @@ def main():
     hashes = {w: {r[3] for r in runs[w]} for w in runs}
     print(f"checkpoint {args.checkpoint}, {args.steps} steps, {args.threads} thread(s), "
           f"{args.reps} interleaved runs each, load average {min(loads):.2f}-{max(loads):.2f}")
-    med = {w: statistics.median(r[0] for r in runs[w]) for w in runs}
-    print(f"{'figure':28s} {'base':>10s} {'new':>10s} {'base/new':>9s}")
-    print(f"{'replay CPU s':28s} {med['base']:10.3f} {med['new']:10.3f} {med['base'] / med['new']:9.3f}")
+    print(f"{'figure':28s} {'base':>10s} {'new':>10s} {'base/new':>9s} {'spread base/new':>16s}  verdict")
+
+    def row(label, values, fmt):
+        b, n = statistics.median(values["base"]), statistics.median(values["new"])
+        noise = f"{100 * spread(values['base']):.1f}/{100 * spread(values['new']):.1f} %"
+        ratio = b / n if n > 0 else float("nan")
+        print(f"{label:28s} {b:10{fmt}} {n:10{fmt}} {ratio:9.3f} {noise:>16s}  "
+              f"{verdict(values['base'], values['new'])}")
+
+    row("replay CPU s", {w: [r[0] for r in runs[w]] for w in runs}, ".3f")
     for kind in sorted(runs["base"][0][2]):
         per = {}
         for w in runs:
@@ -71,9 +82,8 @@ def main():
                 stage, touching = kinds.get(kind, (0.0, 0))
                 if touching > 0:
                     vals.append(1e9 * stage * (cpu / wall if args.threads == 1 else 1.0) / touching)
-            per[w] = statistics.median(vals) if vals else float("nan")
-        ratio = per["base"] / per["new"] if per["new"] > 0 else float("nan")
-        print(f"{kind + ' ns/touching':28s} {per['base']:10.1f} {per['new']:10.1f} {ratio:9.3f}")
+            per[w] = vals if vals else [float("nan")]
+        row(kind + " ns/touching", per, ".1f")
     same = len(hashes["base"]) == 1 and hashes["base"] == hashes["new"]
     print("state hashes: " + ("equal " + next(iter(hashes["base"])) if same else f"DIFFER {hashes}"))
     return 0 if same else 1

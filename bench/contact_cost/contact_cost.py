@@ -27,6 +27,8 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.dirname(HERE))
+from noise import spread, verdict  # noqa: E402
 
 # name: (shape, fill kg, end time s, threads). The scenes are small so that five interleaved pairs of
 # runs fit in a session on a shared machine: 1 kg of cubes (350) falls until t ~ 0.15 s and lands by
@@ -152,8 +154,9 @@ def main():
             ("wall_cpu_ns", "wall ns/contact-step, CPU"), ("wall_ns", "wall ns/contact-step, wall"),
             ("idle_wall_cpu_us", "polyhedron_wall us/step, CPU"), ("bsteps_per_cpu_s", "body-steps per CPU s"),
             ("loop_s", "loop wall s")]
-    print(f"| case | figure | base (median) | new (median) | speed-up (> 1: new faster) |")
-    print("|---|---|---|---|---|")
+    print("| case | figure | base (median) | new (median) | speed-up (> 1: new faster) | spread base / new "
+          "| verdict (bench/noise.py) |")
+    print("|---|---|---|---|---|---|---|")
     for c in cases:
         for key, label in keys:
             if c == "idle" and key not in ("idle_wall_cpu_us", "loop_s"):
@@ -162,11 +165,15 @@ def main():
                 continue
             if CASES[c][3] != 1 and key.endswith("cpu_ns"):
                 continue
+            rb, rn = [r[key] for r in results[(c, "base")]], [r[key] for r in results[(c, "new")]]
             b, n = median(results[(c, "base")], key), median(results[(c, "new")], key)
             ratio = n / b if key == "bsteps_per_cpu_s" else b / n
-            print(f"| {c} | {label} | {b:.4g} | {n:.4g} | {ratio:.3f} |")
+            noise = f"{100 * spread(rb):.1f} % / {100 * spread(rn):.1f} %"
+            said = verdict(rb, rn, lower_is_better=key != "bsteps_per_cpu_s")
+            print(f"| {c} | {label} | {b:.4g} | {n:.4g} | {ratio:.3f} | {noise} | {said} |")
         hashes = {r["hash"] for b in ("base", "new") for r in results[(c, b)]}
-        print(f"| {c} | state hash | {'equal: ' if len(hashes) == 1 else 'DIFFERENT: '}{' '.join(sorted(hashes))} | | |")
+        print(f"| {c} | state hash | {'equal: ' if len(hashes) == 1 else 'DIFFERENT: '}{' '.join(sorted(hashes))} "
+              "| | | | |")
     for b in ("base", "new"):
         if ("ps3", b) in results and ("ps3-2t", b) in results:
             one, two = median(results[("ps3", b)], "loop_s"), median(results[("ps3-2t", b)], "loop_s")
