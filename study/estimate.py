@@ -7,11 +7,14 @@ from finished runs, see study/config.yaml; a shape that keeps part of its fill i
 has its own, alive_fraction_flat, for designs 1-2). Its wall time is that cost divided by the shape's
 speed in body-steps per second (study/speeds.json, written by study/measure_speeds.py: a settled design-1
 bed, one thread). Runs that stop early (flow stopped, hopper empty) take less, so this is an upper bound
-for them. Where the results tree already holds finished runs of a shape (approach #2), a run of that
-shape to do is instead given their mean processor time: the cost of the study's own beds through the
-whole discharge, which a small settled bed only approximates (it over-weights wall contacts; for
-polyhedra it came out low). Prints one line per shape and the matrix's total for the given cores and
-threads per run.
+for them. Where the results tree already holds finished approach-#2 runs of a shape in the same kind of
+hopper (flat-bottomed, designs 1-2, or sloped, designs 3-6), an approach-#2 run of that shape and kind
+to do is instead given their mean processor time: the cost of the study's own beds through the whole
+discharge, which a small settled bed only approximates (it over-weights wall contacts; for polyhedra it
+came out low). A flat bed keeps its dead zones to the end and a sloped one drains, so one kind's runs
+say little of the other's (the design-1 cube run took 5 h 37 min; the speed figure gives a sloped one
+3 h 19 min). Approach-#1 runs always take the speed figure. Prints one line per shape and hopper kind
+and the matrix's total for the given cores and threads per run.
 
 usage: study/estimate.py [--configfile study/config.yaml] [--configfile study/quick.yaml ...] [--results DIR]
 (--results: the finished runs of that tree are summed from their run.json, left out of the estimate, and
@@ -60,9 +63,15 @@ def run_seconds(config, speeds, shape, design=None):
     return body_steps / speed["body_steps_per_second"]
 
 
+def hopper_kind(design):
+    """'flat' for the flat-bottomed designs 1-2, else 'sloped'."""
+    return "flat" if design in (1, 2) else "sloped"
+
+
 def estimate(config, root, out=sys.stderr, done=(), measured=None):
-    """Prints and returns the wall time of the matrix's runs not in `done`. `measured`: shape -> processor
-    seconds of finished runs of that shape (measured_by_shape), preferred to the speed figures."""
+    """Prints and returns the wall time of the matrix's runs not in `done`. `measured`: (shape, hopper
+    kind) -> processor seconds of finished approach-#2 runs (measured_by_shape), preferred to the speed
+    figures for approach-#2 runs of that shape and kind."""
     measured = measured or {}
     path = os.path.join(root, config["speeds"])
     speeds = {}
@@ -78,37 +87,38 @@ def estimate(config, root, out=sys.stderr, done=(), measured=None):
     for name, design, shape in run_matrix(config):
         if name in done:
             continue
-        if measured.get(shape):
-            seconds = sum(measured[shape]) / len(measured[shape])
-        else:
-            seconds = run_seconds(config, speeds, shape, design)
+        approach_one = name.endswith("-cp1")
+        group = (shape, hopper_kind(design) + (" #1" if approach_one else ""))
+        runs = [] if approach_one else measured.get((shape, hopper_kind(design)), [])
+        seconds = sum(runs) / len(runs) if runs else run_seconds(config, speeds, shape, design)
         if seconds is None:
             unknown.append(name)
             continue
-        count, total = per_shape.get(shape, (0, 0.0))
-        per_shape[shape] = (count + 1, total + seconds)
+        count, total, used = per_shape.get(group, (0, 0.0, 0))
+        per_shape[group] = (count + 1, total + seconds, len(runs))
         longest = max(longest, seconds)
     threads = config["threads_per_run"]
     cores = config.get("cores", 2)
     # Two-thread runs: the speed-up measured by study/bench_threads.sh (config: two_thread_speedup).
     speedup = config.get("two_thread_speedup", 1.0) if threads >= 2 else 1.0
     parallel = max(1, cores // threads)
-    total = sum(t for _, t in per_shape.values())
+    total = sum(t for _, t, _ in per_shape.values())
     # Runs at once share the total, but no run finishes before its own time: a single run is not halved.
     wall = max(total / parallel, longest) / speedup
     print("study: estimated time of the %d runs to do (fill %g kg, end time %g s, %d thread(s) per run, "
-          "%d at once), from %s%s:" % (sum(c for c, _ in per_shape.values()), config["fill_kg"],
+          "%d at once), from %s%s:" % (sum(c for c, _, _ in per_shape.values()), config["fill_kg"],
                                        config["end_time"], threads, parallel, config["speeds"],
                                        " and the finished runs" if measured else ""), file=out)
-    for shape, (count, seconds) in sorted(per_shape.items(), key=lambda kv: -kv[1][1]):
-        if measured.get(shape):
-            print("  %-7s %2d runs x %9s  (mean processor time of %d finished %s run%s in this tree)"
-                  % (shape, count, duration(seconds / count), len(measured[shape]), shape,
-                     "s" if len(measured[shape]) > 1 else ""), file=out)
+    for (shape, kind), (count, seconds, used) in sorted(per_shape.items(), key=lambda kv: -kv[1][1]):
+        label = "%s %s" % (shape, kind)
+        if used:
+            print("  %-13s %2d runs x %9s  (mean processor time of %d finished %s run%s in this tree)"
+                  % (label, count, duration(seconds / count), used, label, "s" if used > 1 else ""),
+                  file=out)
             continue
         figure = speeds[shape]
-        print("  %-7s %2d runs x %9s  (%.3g body-steps/s measured at load %.1f)"
-              % (shape, count, duration(seconds / count), figure["body_steps_per_second"],
+        print("  %-13s %2d runs x %9s  (%.3g body-steps/s measured at load %.1f)"
+              % (label, count, duration(seconds / count), figure["body_steps_per_second"],
                  figure["load_average_1min"]), file=out)
     if unknown:
         print("  no speed figure for: " + ", ".join(unknown), file=out)
@@ -178,14 +188,14 @@ def measured_seconds(finished):
 
 
 def measured_by_shape(finished):
-    """shape -> processor seconds of each finished (finished_runs) approach-#2 run of that shape (run
-    names dN-SHAPE; the approach-#1 runs dN-SHAPE-cp1 are left out, their contact points cost
-    differently)."""
+    """(shape, hopper kind) -> processor seconds of each finished (finished_runs) approach-#2 run of that
+    shape in that kind of hopper (run names dN-SHAPE; the approach-#1 runs dN-SHAPE-cp1 are left out,
+    their contact points cost differently)."""
     by_shape = {}
     for run, cpu in finished.items():
         parts = run.split("-")
         if len(parts) == 2 and cpu is not None:
-            by_shape.setdefault(parts[1], []).append(cpu)
+            by_shape.setdefault((parts[1], hopper_kind(int(parts[0][1:]))), []).append(cpu)
     return by_shape
 
 

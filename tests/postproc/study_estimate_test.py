@@ -85,25 +85,40 @@ with tempfile.TemporaryDirectory() as root:
     os.remove(os.path.join(results, "d3-sphere", "archive.json"))
     if [estimate.run_status(results, r) for r in ("d2-sphere", "d4-sphere")] != ["running", None]:
         failures.append("run_status of a running run and of a directory without run.json")
-    # The finished runs of a shape give the runs of that shape still to do their mean processor time
-    # (30.5 and 12 s: 21.25 s each), in place of the speed figure; a running run and an approach-#1 run
-    # (its contact points cost differently) are not counted.
+    # The finished approach-#2 runs of a shape in one kind of hopper give the approach-#2 runs of that
+    # shape and kind still to do their mean processor time, in place of the speed figure: d1-sphere's
+    # 30.5 s the flat d2-sphere, d3-sphere's 12 s the sloped d4-sphere. A running run and an approach-#1
+    # run (its contact points cost differently) are not counted.
     os.makedirs(os.path.join(results, "d1-ps3-cp1"))
     with open(os.path.join(results, "d1-ps3-cp1", "run.json"), "w") as f:
         json.dump({"status": "finished", "frame_timeline": {"columns": ["cpu_s"], "rows": [[500.0]]}}, f)
     matrix = ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere", "d1-ps3-cp1"]
     by_shape = estimate.measured_by_shape(estimate.finished_runs(results, matrix))
-    if by_shape != {"sphere": [30.5, 12.0]}:
-        failures.append("measured by shape: %s; expected sphere [30.5, 12.0] only" % by_shape)
-    wall = estimate.estimate(dict(base, only=["d2-sphere", "d4-sphere"]), root, out=io.StringIO(),
-                             measured=by_shape)
-    if abs(wall - 21.25) > 1e-9:
-        failures.append("two sphere runs from measured runs on 2 cores: wall %.2f s, expected 21.25 s" % wall)
+    if by_shape != {("sphere", "flat"): [30.5], ("sphere", "sloped"): [12.0]}:
+        failures.append("measured by shape: %s; expected sphere flat [30.5], sloped [12.0] only" % by_shape)
+    for only, expected in ((["d2-sphere"], 30.5), (["d4-sphere"], 12.0), (["d2-sphere", "d4-sphere"], 30.5)):
+        wall = estimate.estimate(dict(base, only=only), root, out=io.StringIO(), measured=by_shape)
+        if abs(wall - expected) > 1e-9:
+            failures.append("%s from measured runs on 2 cores: wall %.2f s, expected %.2f s"
+                            % (" and ".join(only), wall, expected))
+    # A flat run's time does not stand for a sloped run of the shape, nor an approach-#2 run's for an
+    # approach-#1 run: both take the speed figure (design-aware: the cube's own flat fraction).
+    cubes = dict(flat, designs=[1, 3], approach1={"designs": [1], "shapes": ["ps3"]})
+    measured = {("ps3", "flat"): [7.0e5]}
+    for only, design in ((["d3-ps3"], 3), (["d1-ps3-cp1"], 1)):
+        wall = estimate.estimate(dict(cubes, only=only), root, out=io.StringIO(), measured=measured)
+        expected = estimate.run_seconds(cubes, speeds, "ps3", design)
+        if abs(wall - expected) > 1e-9 * expected:
+            failures.append("%s beside a finished flat cube run: wall %.1f s, expected the speed figure's %.1f s"
+                            % (only[0], wall, expected))
+    wall = estimate.estimate(dict(cubes, only=["d1-ps3"]), root, out=io.StringIO(), measured=measured)
+    if abs(wall - 7.0e5) > 1e-9 * 7.0e5:
+        failures.append("d1-ps3 beside a finished flat cube run: wall %.1f s, expected its 7e5 s" % wall)
     # Without a speed file the measured shapes still give an estimate.
     os.rename(os.path.join(root, "speeds.json"), os.path.join(root, "speeds.moved"))
     wall = estimate.estimate(dict(base, only=["d2-sphere"]), root, out=io.StringIO(), measured=by_shape)
-    if wall is None or abs(wall - 21.25) > 1e-9:
-        failures.append("measured runs without a speed file: wall %s, expected 21.25 s" % wall)
+    if wall is None or abs(wall - 30.5) > 1e-9:
+        failures.append("measured runs without a speed file: wall %s, expected 30.5 s" % wall)
 if failures:
     print("\n".join(failures))
     sys.exit(1)
