@@ -934,14 +934,18 @@ void choose_time_step(const Values& v, bool auto_step, Scene& scene) {
          << ", t_c = " << c.duration << " s, / " << kAutoStepsPerContact << ")";
     scene.notes.push_back(note.str());
     // The step divides the mass interval, so an interval shorter than the contact's step sets the step
-    // itself: the run is then that many times dearer than its contacts need.
+    // itself: the run is then that many times dearer than its contacts need. The interval suggested is
+    // the contact's step rounded up to the three digits printed, so taking it silences the warning.
     if (interval < contact_step) {
+      const double unit = std::pow(10.0, std::floor(std::log10(contact_step)) - 2.0);
+      const double suggested = std::ceil(contact_step / unit) * unit;
       std::ostringstream warning;
       warning << "warning: time.dt = auto follows output.mass_interval = " << interval
-              << " s, below the contact's step of " << contact_step << " s, so the run takes "
+              << " s, below the contact's step of " << contact_step << " s: the run takes "
               << std::setprecision(3) << contact_step / interval
-              << " times the steps its contacts need; a mass_interval of at least " << contact_step
-              << " s lets the contact set the step";
+              << " times the steps its contacts need. An output.mass_interval of at least " << suggested
+              << " s lets the contact set the step (the step is the largest that divides the interval: for "
+                 "an interval of k contact steps, within 1 + 1/k of the contact's)";
       scene.notes.push_back(warning.str());
     }
   }

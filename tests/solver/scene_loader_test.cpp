@@ -160,8 +160,23 @@ TEST(SceneLoader, MassIntervalBelowTheContactStepIsWarnedOf) {
   EXPECT_DOUBLE_EQ(fine.time_step, 1e-9);
   const std::string w = warning({"time.dt=auto", "output.mass_interval=1e-9"});
   EXPECT_NE(w.find("= 1e-09 s, below the contact's step of"), std::string::npos) << w;
+  // The factor is the contact's step over the interval, and the interval it suggests is at least that
+  // step, so taking it silences the warning (and the step is then the contact's, to within 1 + 1/k).
+  const double contact_step = shortest_contact(fine).duration / 50.0;
+  const auto number_after = [&w](const std::string& label) {
+    const auto at = w.find(label);
+    return at == std::string::npos ? 0.0 : std::stod(w.substr(at + label.size()));
+  };
+  EXPECT_NEAR(number_after("the run takes "), contact_step / 1e-9, 1e-2 * contact_step / 1e-9) << w;
+  const double suggested = number_after("An output.mass_interval of at least ");
+  EXPECT_GE(suggested, contact_step) << w;
+  EXPECT_LE(suggested, 1.01 * contact_step) << w;
+  const std::string interval = "output.mass_interval=" +
+                               w.substr(w.find("at least ") + 9, w.find(" s lets") - w.find("at least ") - 9);
+  EXPECT_EQ(warning({"time.dt=auto", interval}), "") << interval;
   EXPECT_EQ(warning({"time.dt=auto"}), "");
-  // A fixed step that the interval must match is refused as before, not warned of.
+  // A fixed step is the user's choice: only time.dt = auto is warned of (1e-5 s is below the contact's
+  // step of about 1.25e-5 s here, and the scene loads without the warning).
   EXPECT_EQ(warning({"time.dt=1e-6", "output.mass_interval=1e-5"}), "");
 }
 
