@@ -24,9 +24,11 @@ void require_run_constant(const ParticleFrame& frame, const char* name, double v
 
 // The fill's mass so far: a pour (fill.pour) adds bodies, and their mass, after t = 0 and before the gate
 // opens, so until then the field may grow from frame to frame; it never falls, and once the orifice is open
-// it is a run constant. A frame of another run mixed in still shows as a change.
-void require_initial_mass(const ParticleFrame& frame, double previous) {
-  const bool pouring = frame.time < frame.gate_open_end_time;
+// it is a run constant. A frame of another run mixed in still shows as a change. The growth happened
+// between the two frames, so it is judged by the frame before: with frames wider apart than the opening,
+// the first frame after it may carry the last batch.
+void require_initial_mass(const ParticleFrame& frame, double previous, double previous_time) {
+  const bool pouring = previous_time < frame.gate_open_end_time;
   if (frame.initial_mass == previous || (pouring && frame.initial_mass > previous)) return;
   throw InputError(frame.file, "field data 'initial_mass' is " + shortest_text(frame.initial_mass) + " but " +
                                    shortest_text(previous) + " in the frame before; " +
@@ -64,7 +66,7 @@ HopperSeries read_hopper_series(const std::filesystem::path& run_dir, Unfinished
       series.gate_open_end_time = frame.gate_open_end_time;
     } else {
       require_run_constant(frame, "gate_open_end_time", frame.gate_open_end_time, series.gate_open_end_time);
-      require_initial_mass(frame, series.initial_mass);
+      require_initial_mass(frame, series.initial_mass, series.time.back());
       series.initial_mass = frame.initial_mass;
       if (frame.time <= series.time.back()) {
         throw InputError(frame.file, "field data time " + shortest_text(frame.time) +

@@ -243,6 +243,31 @@ TEST(HopperSeries, APourGrowsTheInitialMassBeforeTheGateOpens) {
       << series_error(dir.path());
 }
 
+// The growth happened between two frames, so the frame before decides whether a pour can explain it: the
+// frame at the gate's full opening (0.2 s) may carry the last batch poured after the frame at 0.15 s.
+TEST(HopperSeries, ThePourIsJudgedByTheFrameBeforeTheGrowth) {
+  ScratchDir dir;
+  LinearDischarge run;
+  run.frame_count = 7;  // to 0.3 s; the gate is open at 0.2 s
+  write_linear_discharge_run(dir.path(), run);
+  SyntheticRunSettings before_pour = run.settings;
+  before_pour.initial_mass = 8.0;
+  for (int k = 0; k < 4; ++k)  // 0 ... 0.15 s
+    write_particle_frame(dir.path() / ("particles_00000" + std::to_string(k) + ".vtu"), run.frames()[k],
+                         before_pour);
+  EXPECT_EQ(series_error(dir.path()), "");
+  EXPECT_EQ(read_hopper_series(dir.path()).initial_mass, 10.0);
+  // Between 0.2 and 0.25 s the gate is open: growth there is refused.
+  for (int k = 0; k < 5; ++k)  // 0 ... 0.2 s
+    write_particle_frame(dir.path() / ("particles_00000" + std::to_string(k) + ".vtu"), run.frames()[k],
+                         before_pour);
+  EXPECT_NE(series_error(dir.path())
+                .find("'initial_mass' is 10 but 8 in the frame before; it is a run "
+                      "constant once the gate is open"),
+            std::string::npos)
+      << series_error(dir.path());
+}
+
 // A run directory as polydem-solve leaves it, with run.json's fields edited by the test.
 class UnfinishedRunTest : public ::testing::Test {
  protected:
