@@ -101,16 +101,19 @@ class SolveProcess {
 };
 
 // Waits until the run in `dir` has written checkpoint.bin and run.json lists at least `frames` frames;
-// false when the process ended without them or two minutes passed. The files are looked at before the
-// process, so a run that wrote them and then ended still counts.
+// false when the process ended without them or two minutes passed. A run that wrote them and then ended
+// still counts: once the process is seen to have ended, the files are looked at once more, since it may
+// have written them between the last look and its end.
 inline bool wait_for_checkpoint(SolveProcess& p, const std::filesystem::path& dir, int frames) {
+  const auto written = [&] {
+    const std::string text = read_text(dir / "run.json");
+    return !text.empty() && std::filesystem::exists(dir / "checkpoint.bin") &&
+           nlohmann::json::parse(text).at("frames").get<int>() >= frames;
+  };
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   while (std::chrono::steady_clock::now() < deadline) {
-    const std::string text = read_text(dir / "run.json");
-    if (!text.empty() && std::filesystem::exists(dir / "checkpoint.bin") &&
-        nlohmann::json::parse(text).at("frames").get<int>() >= frames)
-      return true;
-    if (!p.running()) return false;
+    if (written()) return true;
+    if (!p.running()) return written();
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   return false;
