@@ -9,6 +9,7 @@
 #include <limits>
 
 #include <cstring>
+#include <fstream>
 #include <iostream>
 #include <string>
 
@@ -326,6 +327,13 @@ TEST(CheckpointFuzzSeeds, AreOfThisFormatAndFitTheirScenes) {
   };
   for (const char* name : {"spheres_settling.bin", "cubes_settling_0.22s.bin", "cubes_settling_0.52s.bin"}) {
     SCOPED_TRACE(name);
+    // Older formats still read (format 3 since b93337f), so the header's version is checked itself.
+    std::ifstream file(dir + name, std::ios::binary);
+    char header[12] = {};
+    file.read(header, sizeof header);
+    std::uint32_t version = 0;
+    std::memcpy(&version, header + 8, sizeof version);
+    EXPECT_EQ(version, kCheckpointFormatVersion) << "an older format (remake it: fuzz/README.md)";
     const Checkpoint c = read_checkpoint(dir + name);
     const Scene* scene = scene_of(c);
     ASSERT_NE(scene, nullptr) << "written for a scene the harness does not load (remake it: fuzz/README.md)";
