@@ -13,7 +13,7 @@ import statistics
 def spread(values):
     """(max - min) / median of the runs, the noise of one binary's figure."""
     values = [v for v in values if v == v]
-    if len(values) < 2:
+    if len(values) < 2 or statistics.median(values) == 0:
         return float("nan")
     return (max(values) - min(values)) / statistics.median(values)
 

@@ -269,7 +269,8 @@ struct Layout {
     io(ar, r.last_discharge_time), io(ar, r.discharged_so_far), io(ar, r.idle_energy), io(ar, r.bed);
     io(ar, r.timeline), io(ar, r.started_at_utc), io(ar, r.resumes);
     io(ar, r.position_snapshots), io(ar, r.next_snapshot_time);
-    // Format 3 ends here: its runs were never branches.
+    // Format 3 ends here, without the branch record: a branch written in it (branches came a little
+    // before format 4) is read as a run that is not one.
     if (ar.format() >= 4) io(ar, r.branched_from);
   }
 

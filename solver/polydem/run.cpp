@@ -481,7 +481,6 @@ class RunDriver {
   using clock = std::chrono::steady_clock;
 
   void restore(Checkpoint& checkpoint);
-  void take_step();
   bool flow_has_stopped();
   void report_progress();
   void log_line(clock::time_point now);
