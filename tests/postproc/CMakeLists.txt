@@ -42,6 +42,13 @@ add_test(NAME StudyWorkflow.ArchivedRunIsNotRunAgain
                  ${CMAKE_CURRENT_BINARY_DIR}/study_archive_guard)
 set_tests_properties(StudyWorkflow.ArchivedRunIsNotRunAgain PROPERTIES LABELS study TIMEOUT 60)
 
+# Tables 4-6 of the archived study (study/results/full) recomputed in Python against polydem-post tables,
+# and the committed tables against the tool's output from the committed runs; under a second.
+add_test(NAME StudyTables.ArchivedStudyAgreesWithAnIndependentRecomputation
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/study_tables_crosscheck_test.py ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:polydem-post> ${CMAKE_CURRENT_BINARY_DIR}/study_tables_crosscheck)
+set_tests_properties(StudyTables.ArchivedStudyAgreesWithAnIndependentRecomputation PROPERTIES TIMEOUT 60)
+
 # study/flow_stop_replay.py (pvpython, VTK's Python modules) finds the solver's own flow stop in the frames
 # of a small run, about five seconds.
 find_program(POLYDEM_PVPYTHON pvpython)
