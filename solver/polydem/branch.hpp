@@ -24,7 +24,7 @@
 // binary, the clocks at the branch point and the changed keys with both values); its timeline and
 // processor time continue the parent's, so the branch's own cost is its figure less the parent's.
 // With no key changed and the same binary a branch continues bitwise as --resume would (a test).
-// Another binary may branch from a checkpoint of the same format; run.json then records both binaries
+// Another binary may branch from a checkpoint of any format it reads; run.json then records both binaries
 // and the branch is a new run of the new binary, not a continuation of the old one's arithmetic.
 #pragma once
 

@@ -22,7 +22,7 @@
 // clipped at zero: the closed-form relation between e and c_n assumes it is not, and it is what
 // LIGGGHTS' hooke model does too.
 // Tangential: Cundall & Strack (1979) incremental spring, rotated into the current tangent plane each
-// step, capped by Coulomb friction mu |F_n| with the spring reset to the sliding value. No tangential
+// step, capped by Coulomb friction mu max(F_n, 0) with the spring reset to the sliding value. No tangential
 // dashpot (Hoehner et al. 2012, 2.1).
 #pragma once
 

@@ -1,7 +1,8 @@
 // The list of contact laws built into the solver, and the one switch from a scene's ContactLaw to a law
 // type. Adding a law is its header (the interface is in contact_law.hpp), one entry here at the position
-// of its ContactLaw value (scene.hpp), and its scene keys; every kernel is instantiated for every law in
-// the list, so nothing else changes.
+// of its ContactLaw value, that value and its parameters in scene.hpp (ContactLaw, ContactModel), and its
+// scene keys (scene_loader.cpp, and their rows in hoppers/README.md); every kernel is instantiated for
+// every law in the list, so nothing else changes (solver/DESIGN.md, "Extending the pipeline").
 #pragma once
 
 #include <cstddef>

@@ -15,6 +15,7 @@
 // mass.csv              the solver's high-rate record of the hopper probe, columns kMassCsvHeader.
 // run.json              status, provenance, summary (written by run.cpp; postproc's run_info reads it).
 // checkpoint.bin        the whole state, for --resume (checkpoint.hpp); removed when the run finishes.
+// final_state.bin       a finished run's last state, for --branch (kFinalStateName).
 #pragma once
 
 #include <string_view>

@@ -6,8 +6,9 @@
 // contact law (contact_laws.hpp); the solver picks the instantiation for the law of the kind's contact
 // model (particle-particle or particle-wall) once per step. As in Box2D (b2StepContext, the [shape][shape]
 // function table of contact.c) and Jolt (CollisionDispatch), adding a pair kind is a kernel file, its cells
-// in the shape table, a row in the registry and, for a body pair, a pair list in the contact store
-// (solver/DESIGN.md, "Extending the pipeline").
+// in the shape table, a row in the registry, for a body pair a pair list in the contact store, and a new
+// checkpoint format (a checkpoint holds a work counter per kind) (solver/DESIGN.md, "Extending the
+// pipeline").
 #pragma once
 
 #include <array>
