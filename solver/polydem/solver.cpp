@@ -86,27 +86,32 @@ void Solver::append_body(const BodyInit& b) {
 
 // The pour: the next batch enters once no live body reaches above its clear_below. It enters at the end
 // of a step, at rest, and the forces are evaluated again so that positions, velocities and forces refer
-// to the same time for the new bodies too (a few extra evaluations per run).
+// to the same time for the new bodies too (a few extra evaluations per run). Every batch must be in before
+// the gate starts to open, so one still waiting at that step is an error even when it could enter now:
+// the bed record taken there (run.json's gate_opening) describes the whole fill. Half a step of slack,
+// as the run driver's, absorbs the rounding of t = step dt.
 void Solver::insert_due_bodies() {
   World& w = world_;
   if (w.next_insertion >= scene_.insertions.size()) return;
   const InsertionBatch& batch = scene_.insertions[w.next_insertion];
   double top = -std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < w.body_count(); ++i) top = std::max(top, w.position[i].z() + w.radius[i]);
-  if (top >= batch.clear_below) {
-    if (w.time >= scene_.insertion_deadline) {
-      std::size_t waiting = 0;
-      for (std::size_t k = w.next_insertion; k < scene_.insertions.size(); ++k)
-        waiting += scene_.insertions[k].bodies.size();
-      std::ostringstream msg;
-      msg << "the fill is not complete at t = " << w.time << " s, when the gate starts to open: " << waiting
-          << " bodies of the pour are still waiting, because the bed reaches z = " << top
-          << " m and the insertion region starts at " << batch.clear_below
-          << " m; lower fill.mass, raise hopper.height or fill.pour_height, or open the gate later";
-      throw SimulationError(msg.str());
-    }
-    return;
+  if (w.time >= scene_.insertion_deadline - 0.5 * scene_.time_step) {
+    std::size_t waiting = 0;
+    for (std::size_t k = w.next_insertion; k < scene_.insertions.size(); ++k)
+      waiting += scene_.insertions[k].bodies.size();
+    std::ostringstream msg;
+    msg << "the fill is not complete at t = " << w.time << " s, when the gate starts to open: " << waiting
+        << " bodies of the pour are still waiting, ";
+    if (top >= batch.clear_below)
+      msg << "because the bed reaches z = " << top << " m and the insertion region starts at "
+          << batch.clear_below << " m";
+    else
+      msg << "the bed having settled below the insertion region (z = " << batch.clear_below << " m) only now";
+    msg << "; lower fill.mass, raise hopper.height or fill.pour_height, or open the gate later";
+    throw SimulationError(msg.str());
   }
+  if (top >= batch.clear_below) return;
   for (const BodyInit& b : batch.bodies) append_body(b);
   ++w.next_insertion;
   assign_poses(w, scene_.templates);

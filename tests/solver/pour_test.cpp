@@ -120,5 +120,33 @@ TEST(Pour, ABedThatStaysTooHighIsAnError) {
   }
 }
 
+// A batch that could enter only at the step the gate starts to open is late too: the bed record taken
+// there must describe the whole fill. The same scene with its deadline moved onto the step at which its
+// last batch entered (the run up to there is the same) must fail at that step instead of pouring.
+TEST(Pour, ABatchThatCouldEnterOnlyAtTheGateOpeningIsAnError) {
+  Scene scene = test::design1(small_pour(0.7));
+  ASSERT_GE(scene.insertions.size(), 2u);
+  double entered = -1.0;
+  {
+    Solver solver(scene, 1);
+    while (solver.world().next_insertion < scene.insertions.size() && solver.world().time < 0.7)
+      solver.step();
+    ASSERT_EQ(solver.world().next_insertion, scene.insertions.size());
+    entered = solver.world().time;
+  }
+  scene.insertion_deadline = entered;
+  Solver solver(scene, 1);
+  try {
+    while (solver.world().time < 0.7) solver.step();
+    FAIL() << "expected a SimulationError at t = " << entered << " s";
+  } catch (const SimulationError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("not complete"), std::string::npos) << what;
+    EXPECT_NE(what.find("only now"), std::string::npos) << what;
+    EXPECT_NEAR(solver.world().time, entered, 0.5 * scene.time_step);
+    EXPECT_EQ(solver.world().next_insertion, scene.insertions.size() - 1);
+  }
+}
+
 }  // namespace
 }  // namespace polydem
