@@ -204,9 +204,15 @@ void write_run_json(const fs::path& dir, const Solver& solver, const RunOptions&
   j["particle_steps_per_second"] = s.wall_seconds > 0 ? s.body_steps / s.wall_seconds : 0.0;
   j["state_hash"] = hash_hex(s.state_hash);
   j["bodies_initial"] = scene.bodies.size();
-  std::size_t poured = 0;
-  for (const InsertionBatch& b : scene.insertions) poured += b.bodies.size();
+  // The batches that have entered so far (a run that fails at the gate, or ends before it, poured fewer
+  // than its scene schedules), beside the schedule, so the two can be told apart.
+  std::size_t poured = 0, scheduled = 0;
+  for (std::size_t k = 0; k < scene.insertions.size(); ++k) {
+    scheduled += scene.insertions[k].bodies.size();
+    if (k < solver.world().next_insertion) poured += scene.insertions[k].bodies.size();
+  }
   j["bodies_poured"] = poured;
+  j["bodies_pour_scheduled"] = scheduled;
   j["bodies_final"] = solver.world().body_count();
   j["initial_mass_kg"] = ng_to_kg(solver.world().initial_mass_ng);
   j["mass_in_hopper_kg"] = ng_to_kg(s.final_mass.in_hopper_ng);

@@ -151,6 +151,23 @@ TEST_F(SolveCli, TimeOptionsReachTheSceneExactly) {
   EXPECT_EQ(json_value(json, "output.frame_interval"), "0.000987654321098765");
 }
 
+// run.json counts the poured bodies that have entered, beside those the scene schedules: a run that ends
+// before its pour (or fails at the gate) must not report the schedule as its fill. A small box whose
+// lattice holds 111 of 193 spheres, the rest poured once the bed settles (tests/solver/pour_test.cpp).
+TEST_F(SolveCli, RunJsonCountsThePouredBodiesThatEntered) {
+  const SolveResult result = solve(
+      kDesign1 +
+      " --set hopper.width=0.2 --set hopper.depth=0.1 --set hopper.height=0.4 --set hopper.orifice_width=0.06"
+      " --set hopper.orifice_depth=0.06 --set fill.mass=1.5 --set fill.spacing_factor=1.6"
+      " --set hopper.gate_open_start=0.7 --set hopper.gate_open_end=0.8 --end-time 0.001 --quiet --out " +
+      run_dir().string());
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const std::string json = read_text(run_dir() / "run.json");
+  EXPECT_EQ(json_value(json, "bodies_initial"), "111");
+  EXPECT_EQ(json_value(json, "bodies_pour_scheduled"), "82");
+  EXPECT_EQ(json_value(json, "bodies_poured"), "0");
+}
+
 TEST_F(SolveCli, BadInputIsExitTwoWithOneMessage) {
   const std::string out = " --out " + run_dir().string();
   for (const std::string& arguments :
