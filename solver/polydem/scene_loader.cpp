@@ -329,7 +329,8 @@ const std::vector<KeySpec>& key_specs() {
        kBranchable},
       {{"stop.max_speed", "1e-3", "m/s",
         "... and no body in the hopper has moved faster than this on average over the last stop.idle_time "
-        "(distance from a snapshot over the time since), >= 0"},
+        "(distance from a position snapshot over the time since; snapshots are taken every idle_time / 4, so "
+        "the one used is 1 to 1.25 idle_time old), >= 0"},
        KeyType::kReal,
        0,
        kInf,
