@@ -131,6 +131,44 @@ TEST(CheckpointResume, BitwiseWithSleepingBodies) {
   }
 }
 
+// A checkpoint written mid-pour (one batch in, the next waiting, and at the very step a batch entered)
+// resumes to the uninterrupted run's state: the batch cursor, the poured bodies' ids and the fill's mass
+// so far are state too. The box of tests/solver/pour_test.cpp: 111 spheres on the lattice, 82 poured;
+// stop.margin = 0 puts the flow stop's first snapshot before t = 0, where the Stepper's empty run
+// bookkeeping has its clock.
+TEST(CheckpointResume, BitwiseMidPour) {
+  const Scene scene = test::design1({"hopper.width=0.2", "hopper.depth=0.1", "hopper.height=0.4",
+                                     "hopper.orifice_width=0.06", "hopper.orifice_depth=0.06",
+                                     "fill.mass=1.5", "fill.spacing_factor=1.6", "hopper.gate_open_start=0.7",
+                                     "hopper.gate_open_end=0.8", "time.end_time=0.7", "stop.margin=0"});
+  ASSERT_GE(scene.insertions.size(), 2u);
+  Stepper reference(scene, 1);
+  std::vector<std::int64_t> entered;  // the step at which each batch entered
+  while (reference.solver.world().next_insertion < scene.insertions.size() &&
+         reference.solver.world().time < 0.7) {
+    const std::size_t before = reference.solver.world().next_insertion;
+    reference.step_to(reference.solver.world().step + 1);
+    if (reference.solver.world().next_insertion != before) entered.push_back(reference.solver.world().step);
+  }
+  ASSERT_EQ(entered.size(), scene.insertions.size()) << "the pour did not finish before the gate";
+  const std::int64_t end = entered.back() + 200;
+  reference.step_to(end);
+  const std::uint64_t reference_hash = reference.solver.state_hash();
+  const std::string reference_state = reference.state();
+  for (const std::int64_t k : {entered[0], (entered[0] + entered[1]) / 2}) {
+    for (const auto& [write_threads, resume_threads] : {std::pair{2, 1}, std::pair{1, 2}}) {
+      Stepper resumed(scene, resume_threads);
+      resume_from_checkpoint(resumed, scene, k, write_threads);
+      ASSERT_EQ(resumed.solver.world().next_insertion, 1u) << "checkpoint at step " << k;
+      resumed.step_to(end);
+      EXPECT_EQ(resumed.solver.state_hash(), reference_hash)
+          << "checkpoint at step " << k << ", written at " << write_threads << " threads";
+      EXPECT_TRUE(resumed.state() == reference_state)
+          << "checkpoint at step " << k << ": the whole state differs";
+    }
+  }
+}
+
 class CheckpointRefusal : public ::testing::Test {
  protected:
   void SetUp() override {
