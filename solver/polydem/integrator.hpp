@@ -1,6 +1,7 @@
 // Velocity Verlet in kick-drift-kick form: after every step positions, velocities and forces all refer to
-// the same time, which keeps energy checks and frames exact. Contact forces are evaluated once per step
-// (again in a step where a pour batch enters), between the drift and the second kick, with the half-step velocities (as LIGGGHTS does).
+// the same time, which keeps energy checks and frames exact. Contact forces are evaluated once per step,
+// between the drift and the second kick, with the half-step velocities (as LIGGGHTS does); a step in which
+// a pour batch enters evaluates them again at its end, holding the tangential springs (solver.cpp).
 //
 // Rotation. Rotation-free bodies (spheres, single-sphere clusters) integrate the angular velocity
 // directly and never update their orientation: nothing depends on it. Rigid bodies carry their angular

@@ -52,7 +52,7 @@ struct StepContext {
   const NeighbourLists& lists;  // wall triangles within reach of each body
   const WallPrisms& prisms;     // the wall triangles as prisms, for polyhedra
   const Parallelism& parallel;
-  double dt;  // s
+  double dt;  // s, the contact law's step for the tangential springs (0: hold them)
 };
 
 // What a kernel writes besides the contact store.

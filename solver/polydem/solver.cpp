@@ -86,7 +86,9 @@ void Solver::append_body(const BodyInit& b) {
 
 // The pour: the next batch enters once no live body reaches above its clear_below. It enters at the end
 // of a step, at rest, and the forces are evaluated again so that positions, velocities and forces refer
-// to the same time for the new bodies too (a few extra evaluations per run). Every batch must be in before
+// to the same time for the new bodies too (a few extra evaluations per run). That evaluation is at the
+// time of the step's own, so it holds the tangential springs: advancing them would give every standing
+// contact a second step's displacement. Every batch must be in before
 // the gate starts to open, so one still waiting at that step is an error even when it could enter now:
 // the bed record taken there (run.json's gate_opening) describes the whole fill. Half a step of slack,
 // as the run driver's, absorbs the rounding of t = step dt.
@@ -117,7 +119,7 @@ void Solver::insert_due_bodies() {
   assign_poses(w, scene_.templates);
   pose_bodies(w, scene_.templates, parallel_);
   broad_phase_.invalidate();
-  evaluate_forces();
+  evaluate_forces(false);
 }
 
 void Solver::step() {
@@ -190,7 +192,7 @@ void Solver::restore(World world, NeighbourBasis basis, const std::array<Contact
   work_ = work;
 }
 
-void Solver::evaluate_forces() {
+void Solver::evaluate_forces(bool advance_springs) {
   update_neighbours();
   {
     // After the lists are current: only the polyhedra they hold are read by the kernels (body_pose.hpp).
@@ -198,7 +200,7 @@ void Solver::evaluate_forces() {
     profile_.posed_polyhedron_steps +=
         static_cast<long long>(pose_polyhedra(world_, scene_.templates, broad_phase_.lists(), parallel_));
   }
-  collide();
+  collide(advance_springs ? scene_.time_step : 0.0);
   gather_forces();
 }
 
@@ -252,11 +254,11 @@ void Solver::update_neighbours() {
 
 // Every pair kind in registry order (pair_kind.hpp), each kernel into its range of the force slots; the
 // first contact too deep in a kind stops the run before the next kind runs.
-void Solver::collide() {
+void Solver::collide(double spring_dt) {
   World& w = world_;
   layout_ = w.contacts.slot_layout();
   contributions_.resize(layout_.slot_count());
-  const StepContext ctx{scene_, tables_, broad_phase_.lists(), wall_prisms_, parallel_, scene_.time_step};
+  const StepContext ctx{scene_, tables_, broad_phase_.lists(), wall_prisms_, parallel_, spring_dt};
   for (const PairKindInfo& kind : pair_kinds()) {
     const int k = index_of(kind.kind);
     const bool walls = is_wall_kind(kind.kind);

@@ -78,10 +78,12 @@ class Solver {
   void move_walls();
   void remove_sunk_bodies();
   void update_neighbours();
-  void collide();
+  void collide(double spring_dt);
   void gather_forces();
   void book_discharged();
-  void evaluate_forces();
+  // advance_springs = false evaluates the forces again at the time of the last evaluation: the contact
+  // law adds no tangential displacement (its dt is 0), so the springs stay as that evaluation left them.
+  void evaluate_forces(bool advance_springs = true);
   [[noreturn]] void fail_overlap(std::size_t body, const char* what) const;
 
   Scene scene_;

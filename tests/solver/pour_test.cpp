@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <iostream>
+#include <map>
 
 #include "polydem/error.hpp"
 #include "test_scenes.hpp"
@@ -146,6 +148,55 @@ TEST(Pour, ABatchThatCouldEnterOnlyAtTheGateOpeningIsAnError) {
     EXPECT_NEAR(solver.world().time, entered, 0.5 * scene.time_step);
     EXPECT_EQ(solver.world().next_insertion, scene.insertions.size() - 1);
   }
+}
+
+// The forces evaluated again when a batch enters are at the time of the step's own evaluation, so the
+// standing contacts' tangential springs must stay as that evaluation left them, not take a second step's
+// displacement. The same scene without its pour is the same run up to that step, and its springs are the
+// step's own. A sticking contact's spring must come out of the pour step bit for bit (to rounding); a
+// sliding one may only be re-capped (same direction, no longer), since the second evaluation sees the
+// step's full velocities in the normal damping, and so another Coulomb limit.
+TEST(Pour, ABatchEnteringLeavesTheStandingSpringsAsTheStepLeftThem) {
+  const Scene poured = test::design1(small_pour(0.7));
+  Scene unpoured = poured;
+  unpoured.insertions.clear();
+  std::int64_t entry = -1;
+  {
+    Solver solver(poured, 1);
+    while (solver.world().next_insertion == 0 && solver.world().time < 0.7) solver.step();
+    ASSERT_EQ(solver.world().next_insertion, 1u);
+    entry = solver.world().step;
+  }
+  using Springs = std::map<std::pair<BodyId, BodyId>, Vec3>;
+  auto springs = [](const Solver& solver) {
+    const World& w = solver.world();
+    const PairList<Vec3>& pairs = w.contacts.sphere_sphere;
+    Springs out;
+    for (std::size_t p = 0; p < pairs.size(); ++p)
+      if (!pairs.history[p].isZero(0.0))
+        out[std::minmax(w.id[pairs.a[p]], w.id[pairs.b[p]])] = pairs.history[p];
+    return out;
+  };
+  Solver with_pour(poured, 1), without(unpoured, 1);
+  while (without.world().step < entry) without.step(), with_pour.step();
+  ASSERT_EQ(with_pour.world().next_insertion, 1u);
+  const Springs step_own = springs(without), after_pour = springs(with_pour);
+  std::size_t held = 0, recapped = 0;
+  for (const auto& [key, s] : step_own) {
+    const auto now = after_pour.find(key);
+    ASSERT_NE(now, after_pour.end()) << "the contact " << key.first << "-" << key.second
+                                     << " lost its spring";
+    const Vec3& p = now->second;
+    if ((p - s).norm() <= 1e-12 * s.norm()) {
+      ++held;
+    } else {
+      EXPECT_LE(p.norm(), s.norm() * (1.0 + 1e-12)) << key.first << "-" << key.second;
+      EXPECT_LE(p.cross(s).norm(), 1e-9 * s.squaredNorm()) << key.first << "-" << key.second;
+      ++recapped;
+    }
+  }
+  std::cout << step_own.size() << " standing contacts: " << held << " held, " << recapped << " re-capped\n";
+  EXPECT_GE(held, 5u);
 }
 
 }  // namespace
