@@ -88,10 +88,10 @@ void Solver::append_body(const BodyInit& b) {
 // of a step, at rest, and the forces are evaluated again so that positions, velocities and forces refer
 // to the same time for the new bodies too (a few extra evaluations per run). That evaluation is at the
 // time of the step's own, so it holds the tangential springs: advancing them would give every standing
-// contact a second step's displacement. Every batch must be in before
-// the gate starts to open, so one still waiting at that step is an error even when it could enter now:
-// the bed record taken there (run.json's gate_opening) describes the whole fill. Half a step of slack,
-// as the run driver's, absorbs the rounding of t = step dt.
+// contact a second step's displacement. Every batch must be in before the gate starts to open, so one
+// still waiting at that step is an error even when it could enter now: the bed record taken there
+// (run.json's gate_opening) describes the whole fill. Half a step of slack, as the run driver's, absorbs
+// the rounding of t = step dt.
 void Solver::insert_due_bodies() {
   World& w = world_;
   if (w.next_insertion >= scene_.insertions.size()) return;
