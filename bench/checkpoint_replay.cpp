@@ -113,8 +113,8 @@ int main(int argc, char** argv) {
                 step0, bodies, steps, threads);
     std::printf("wall_s=%.4f cpu_s=%.4f us_per_step=%.2f body_steps_per_cpu_s=%.4g\n", wall, cpu,
                 1e6 * wall / static_cast<double>(steps), static_cast<double>(prof.body_steps) / cpu);
-    std::printf("%-18s %12s %12s %12s %10s %10s %12s\n", "kind", "stage_s", "candidates", "touching", "points",
-                "ns_touch", "searches");
+    std::printf("%-18s %12s %12s %12s %10s %10s %12s\n", "kind", "stage_s", "candidates", "touching",
+                "points", "ns_touch", "searches");
     for (int k = 0; k < polydem::kPairKindCount; ++k) {
       const polydem::ContactWork& now = solver.work(static_cast<polydem::PairKind>(k));
       const long long touching = now.touching - before[k].touching;

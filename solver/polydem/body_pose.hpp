@@ -3,8 +3,8 @@
 // per step, after the drift, so each pair kernel reads them instead of rotating a template per pair.
 // Spheres need nothing: their centre is their position.
 //
-// Contact spheres are posed for every awake cluster (the neighbour rebuild reads them). Vertices are posed only
-// for the polyhedra that a kernel will read this step: those in a candidate pair or with a wall triangle
+// Contact spheres are posed for every awake cluster (the neighbour rebuild reads them). Vertices are posed
+// only for the polyhedra that a kernel will read this step: those in a candidate pair or with a wall triangle
 // in reach in the current neighbour lists (pose_polyhedra, after the lists are brought up to date). A
 // body in free fall, or discharged below the hopper but not yet sunk, costs no pose; its cached vertices
 // go stale and are posed again when it next has a candidate. The values are the same whichever bodies
