@@ -258,9 +258,7 @@ TEST(HopperSeries, ThePourIsJudgedByTheFrameBeforeTheGrowth) {
   EXPECT_EQ(series_error(dir.path()), "");
   EXPECT_EQ(read_hopper_series(dir.path()).initial_mass, 10.0);
   // Between 0.2 and 0.25 s the gate is open: growth there is refused.
-  for (int k = 0; k < 5; ++k)  // 0 ... 0.2 s
-    write_particle_frame(dir.path() / ("particles_00000" + std::to_string(k) + ".vtu"), run.frames()[k],
-                         before_pour);
+  write_particle_frame(dir.path() / "particles_000004.vtu", run.frames()[4], before_pour);
   EXPECT_NE(series_error(dir.path())
                 .find("'initial_mass' is 10 but 8 in the frame before; it is a run "
                       "constant once the gate is open"),
