@@ -24,6 +24,14 @@ std::vector<std::string> small_pour(double end_time) {
           "hopper.gate_open_end=0.8",  "time.end_time=" + std::to_string(end_time)};
 }
 
+// The step at which the `batches`-th batch of the pour entered, in a run of `scene` to `until` s; -1 if it
+// did not by then.
+std::int64_t step_when_entered(const Scene& scene, std::size_t batches, double until) {
+  Solver solver(scene, 1);
+  while (solver.world().next_insertion < batches && solver.world().time < until) solver.step();
+  return solver.world().next_insertion >= batches ? solver.world().step : -1;
+}
+
 std::size_t scheduled(const Scene& s) {
   std::size_t n = s.bodies.size();
   for (const InsertionBatch& b : s.insertions) n += b.bodies.size();
@@ -128,14 +136,9 @@ TEST(Pour, ABedThatStaysTooHighIsAnError) {
 TEST(Pour, ABatchThatCouldEnterOnlyAtTheGateOpeningIsAnError) {
   Scene scene = test::design1(small_pour(0.7));
   ASSERT_GE(scene.insertions.size(), 2u);
-  double entered = -1.0;
-  {
-    Solver solver(scene, 1);
-    while (solver.world().next_insertion < scene.insertions.size() && solver.world().time < 0.7)
-      solver.step();
-    ASSERT_EQ(solver.world().next_insertion, scene.insertions.size());
-    entered = solver.world().time;
-  }
+  const std::int64_t last_entry = step_when_entered(scene, scene.insertions.size(), 0.7);
+  ASSERT_GT(last_entry, 0) << "the pour did not finish by 0.7 s";
+  const double entered = static_cast<double>(last_entry) * scene.time_step;  // the solver's t = step dt
   scene.insertion_deadline = entered;
   Solver solver(scene, 1);
   try {
@@ -160,13 +163,8 @@ TEST(Pour, ABatchEnteringLeavesTheStandingSpringsAsTheStepLeftThem) {
   const Scene poured = test::design1(small_pour(0.7));
   Scene unpoured = poured;
   unpoured.insertions.clear();
-  std::int64_t entry = -1;
-  {
-    Solver solver(poured, 1);
-    while (solver.world().next_insertion == 0 && solver.world().time < 0.7) solver.step();
-    ASSERT_EQ(solver.world().next_insertion, 1u);
-    entry = solver.world().step;
-  }
+  const std::int64_t entry = step_when_entered(poured, 1, 0.7);
+  ASSERT_GT(entry, 0) << "no batch entered by 0.7 s";
   using Springs = std::map<std::pair<BodyId, BodyId>, Vec3>;
   auto springs = [](const Solver& solver) {
     const World& w = solver.world();
