@@ -7,21 +7,27 @@ from finished runs, see study/config.yaml; a shape that keeps part of its fill i
 has its own, alive_fraction_flat, for designs 1-2). Its wall time is that cost divided by the shape's
 speed in body-steps per second (study/speeds.json, written by study/measure_speeds.py: a settled design-1
 bed, one thread). Runs that stop early (flow stopped, hopper empty) take less, so this is an upper bound
-for them. Where the results tree already holds finished approach-#2 runs of a shape in the same kind of
-hopper (flat-bottomed, designs 1-2, or sloped, designs 3-6), an approach-#2 run of that shape and kind
-to do is instead given their mean processor time: the cost of the study's own beds through the whole
-discharge, which a small settled bed only approximates (it over-weights wall contacts; for polyhedra it
-came out low). A flat bed keeps its dead zones to the end and a sloped one drains, so one kind's runs
-say little of the other's (the design-1 cube run took 5 h 37 min; the speed figure gives a sloped one
-3 h 19 min). Approach-#1 runs always take the speed figure. Prints one line per shape and hopper kind
-and the matrix's total for the given cores and threads per run.
+for them. Where the results tree already holds finished approach-#2 runs, an approach-#2 run to do is
+instead given the processor time of a design x shape fit to them (design_shape_fit): log t = a_design +
+b_shape by least squares, so a run's time is that of its shape's finished runs scaled by how much dearer
+its design was than theirs for the shapes run in both. Every shape in a design drains much the same way
+(design 4 took 1.5-1.7 times design 5's processor time for CLS1-3 and PS1 alike), so one design's runs
+say how long its next one takes better than a small bed does, or than the runs of the same shape in the
+same kind of hopper (flat or sloped) the estimate took until 2026-12-25: left out one at a time, the 32
+archived runs that can be predicted were within 6.3 % of their time at the median and 27 % at most by
+the fit, 27 % and 65 % by that mean or the speed figure (--leave-one-out prints the table). A run whose
+shape or design has no finished run, or whose shape and design are joined by no chain of finished runs,
+takes the speed figure, as approach-#1 runs always do (their contact points cost differently). Prints
+one line per shape and hopper kind and the matrix's total for the given cores and threads per run.
 
 usage: study/estimate.py [--configfile study/config.yaml] [--configfile study/quick.yaml ...] [--results DIR]
+                         [--leave-one-out]
 (--results: the finished runs of that tree are summed from their run.json, left out of the estimate, and
-give the per-shape figure where they can)
+fitted for the runs to do; --leave-one-out: predict each finished run from the others and print the errors)
 """
 import argparse
 import json
+import math
 import os
 import sys
 
@@ -68,11 +74,49 @@ def hopper_kind(design):
     return "flat" if design in (1, 2) else "sloped"
 
 
+def design_shape_fit(runs):
+    """The least-squares fit log t = a[design] + b[shape] to `runs`, (design, shape) -> processor seconds,
+    as a function (design, shape) -> seconds, None where the fit says nothing: a design or shape with no
+    run, or a pair in two parts of the matrix that no chain of runs joins (their a + b would be
+    arbitrary). Found by alternating means, each of which lowers the squared error, to convergence."""
+    runs = {key: math.log(seconds) for key, seconds in runs.items() if seconds and seconds > 0}
+    parent = {}
+
+    def root(node):
+        while parent.setdefault(node, node) != node:
+            node = parent[node]
+        return node
+
+    for design, shape in runs:
+        parent[root(("shape", shape))] = root(("design", design))
+    a = {design: 0.0 for design, _ in runs}
+    b = {shape: 0.0 for _, shape in runs}
+    for _ in range(10000):
+        change = 0.0
+        for shape in b:
+            values = [log_t - a[d] for (d, s), log_t in runs.items() if s == shape]
+            new = sum(values) / len(values)
+            change, b[shape] = max(change, abs(new - b[shape])), new
+        for design in a:
+            values = [log_t - b[s] for (d, s), log_t in runs.items() if d == design]
+            new = sum(values) / len(values)
+            change, a[design] = max(change, abs(new - a[design])), new
+        if change < 1e-12:
+            break
+
+    def predict(design, shape):
+        if design not in a or shape not in b or root(("design", design)) != root(("shape", shape)):
+            return None
+        return math.exp(a[design] + b[shape])
+    return predict
+
+
 def estimate(config, root, out=sys.stderr, done=(), measured=None):
-    """Prints and returns the wall time of the matrix's runs not in `done`. `measured`: (shape, hopper
-    kind) -> processor seconds of finished approach-#2 runs (measured_by_shape), preferred to the speed
-    figures for approach-#2 runs of that shape and kind."""
+    """Prints and returns the wall time of the matrix's runs not in `done`. `measured`: (design, shape) ->
+    processor seconds of finished approach-#2 runs (measured_by_run); their design x shape fit is
+    preferred to the speed figures for approach-#2 runs it can predict."""
     measured = measured or {}
+    fit = design_shape_fit(measured)
     path = os.path.join(root, config["speeds"])
     speeds = {}
     if os.path.exists(path):
@@ -89,13 +133,13 @@ def estimate(config, root, out=sys.stderr, done=(), measured=None):
             continue
         approach_one = name.endswith("-cp1")
         group = (shape, hopper_kind(design) + (" #1" if approach_one else ""))
-        runs = [] if approach_one else measured.get((shape, hopper_kind(design)), [])
-        seconds = sum(runs) / len(runs) if runs else run_seconds(config, speeds, shape, design)
+        fitted = None if approach_one else fit(design, shape)
+        seconds = fitted if fitted is not None else run_seconds(config, speeds, shape, design)
         if seconds is None:
             unknown.append(name)
             continue
-        count, total, used = per_shape.get(group, (0, 0.0, 0))
-        per_shape[group] = (count + 1, total + seconds, len(runs))
+        count, total, from_fit = per_shape.get(group, (0, 0.0, 0))
+        per_shape[group] = (count + 1, total + seconds, from_fit + (fitted is not None))
         longest = max(longest, seconds)
     threads = config["threads_per_run"]
     cores = config.get("cores", 2)
@@ -109,17 +153,16 @@ def estimate(config, root, out=sys.stderr, done=(), measured=None):
           "%d at once), from %s%s:" % (sum(c for c, _, _ in per_shape.values()), config["fill_kg"],
                                        config["end_time"], threads, parallel, config["speeds"],
                                        " and the finished runs" if measured else ""), file=out)
-    for (shape, kind), (count, seconds, used) in sorted(per_shape.items(), key=lambda kv: -kv[1][1]):
+    for (shape, kind), (count, seconds, from_fit) in sorted(per_shape.items(), key=lambda kv: -kv[1][1]):
         label = "%s %s" % (shape, kind)
-        if used:
-            print("  %-13s %2d runs x %9s  (mean processor time of %d finished %s run%s in this tree)"
-                  % (label, count, duration(seconds / count), used, label, "s" if used > 1 else ""),
-                  file=out)
+        if from_fit == count:
+            print("  %-13s %2d runs x %9s  (design x shape fit of the %d finished runs in this tree)"
+                  % (label, count, duration(seconds / count), len(measured)), file=out)
             continue
         figure = speeds[shape]
-        print("  %-13s %2d runs x %9s  (%.3g body-steps/s measured at load %.1f)"
-              % (label, count, duration(seconds / count), figure["body_steps_per_second"],
-                 figure["load_average_1min"]), file=out)
+        print("  %-13s %2d runs x %9s  (%s%.3g body-steps/s measured at load %.1f)"
+              % (label, count, duration(seconds / count), "%d from the fit, the others " % from_fit
+                 if from_fit else "", figure["body_steps_per_second"], figure["load_average_1min"]), file=out)
     if unknown:
         print("  no speed figure for: " + ", ".join(unknown), file=out)
     print("  total %s of one core; wall time about %s (an upper bound where runs stop early)"
@@ -187,16 +230,44 @@ def measured_seconds(finished):
     return sum(seconds, 0.0), len(seconds)
 
 
-def measured_by_shape(finished):
-    """(shape, hopper kind) -> processor seconds of each finished (finished_runs) approach-#2 run of that
-    shape in that kind of hopper (run names dN-SHAPE; the approach-#1 runs dN-SHAPE-cp1 are left out,
-    their contact points cost differently)."""
-    by_shape = {}
+def measured_by_run(finished):
+    """(design, shape) -> processor seconds of each finished (finished_runs) approach-#2 run (run names
+    dN-SHAPE; the approach-#1 runs dN-SHAPE-cp1 are left out, their contact points cost differently)."""
+    by_run = {}
     for run, cpu in finished.items():
         parts = run.split("-")
         if len(parts) == 2 and cpu is not None:
-            by_shape.setdefault((parts[1], hopper_kind(int(parts[0][1:]))), []).append(cpu)
-    return by_shape
+            by_run[(int(parts[0][1:]), parts[1])] = cpu
+    return by_run
+
+
+def leave_one_out(config, speeds, measured, out=sys.stdout):
+    """Predicts each run in `measured` from the others by the fit, and by what the estimate used before
+    it (the mean of the shape's runs in the same kind of hopper, else the speed figure); prints each
+    run's errors and their median and largest size."""
+    errors = {"fit": [], "kind mean or speed figure": []}
+    print("run          processor    fit        kind mean / speed figure", file=out)
+    for (design, shape), seconds in sorted(measured.items()):
+        rest = {key: t for key, t in measured.items() if key != (design, shape)}
+        fitted = design_shape_fit(rest)(design, shape)
+        same = [t for (d, s), t in rest.items() if s == shape and hopper_kind(d) == hopper_kind(design)]
+        before = sum(same) / len(same) if same else run_seconds(config, speeds, shape, design)
+        cells = []
+        for label, value in (("fit", fitted), ("kind mean or speed figure", before)):
+            if value is None:
+                cells.append("%-10s" % "-")
+                continue
+            errors[label].append(value / seconds - 1.0)
+            cells.append("%-10s" % ("%+.0f %%" % (100.0 * (value / seconds - 1.0))))
+        print("d%d-%-9s %9s    %s %s" % (design, shape, duration(seconds), cells[0], cells[1]), file=out)
+    for label, values in errors.items():
+        if values:
+            sizes = sorted(abs(v) for v in values)
+            middle = len(sizes) // 2
+            median = sizes[middle] if len(sizes) % 2 else 0.5 * (sizes[middle - 1] + sizes[middle])
+            print("%s: %d runs predicted, median error %.1f %%, largest %.1f %%"
+                  % (label, len(sizes), 100.0 * median, 100.0 * sizes[-1]), file=out)
+    return errors
 
 
 def duration(seconds):
@@ -216,7 +287,11 @@ def main():
     parser.add_argument("--configfile", action="append", default=[])
     parser.add_argument("--results", metavar="DIR",
                         help="a results tree: its finished runs are measured (run.json), not estimated")
+    parser.add_argument("--leave-one-out", action="store_true",
+                        help="with --results: predict each finished run from the others and print the errors")
     args = parser.parse_args()
+    if args.leave_one_out and not args.results:
+        parser.error("--leave-one-out needs --results DIR")
     config = {}
     for file in [os.path.join(here, "config.yaml")] + args.configfile:
         with open(file) as f:
@@ -229,7 +304,11 @@ def main():
         seconds, count = measured_seconds(finished)
         print("study: %d finished runs in %s took %s of processor time (their run.json)"
               % (count, args.results, duration(seconds)))
-    measured = measured_by_shape(finished) if args.results else None
+    measured = measured_by_run(finished) if args.results else None
+    if args.leave_one_out:
+        with open(os.path.join(os.path.dirname(here), config["speeds"])) as f:
+            leave_one_out(config, json.load(f)["shapes"], measured)
+        return
     estimate(config, os.path.dirname(here), out=sys.stdout, done=done, measured=measured)
 
 

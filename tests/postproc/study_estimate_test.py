@@ -3,10 +3,11 @@
 
 One run of a shape alone must take that run's time (it was halved on two cores); two equal runs on two
 cores take one run's time; four take two. The processor time of finished runs is read from their
-run.json. usage: study_estimate_test.py SOURCE_DIR
+run.json, and their design x shape fit predicts the runs it can reach and no others. usage: study_estimate_test.py SOURCE_DIR
 """
 import io
 import json
+import math
 import os
 import sys
 import tempfile
@@ -85,40 +86,57 @@ with tempfile.TemporaryDirectory() as root:
     os.remove(os.path.join(results, "d3-sphere", "archive.json"))
     if [estimate.run_status(results, r) for r in ("d2-sphere", "d4-sphere")] != ["running", None]:
         failures.append("run_status of a running run and of a directory without run.json")
-    # The finished approach-#2 runs of a shape in one kind of hopper give the approach-#2 runs of that
-    # shape and kind still to do their mean processor time, in place of the speed figure: d1-sphere's
-    # 30.5 s the flat d2-sphere, d3-sphere's 12 s the sloped d4-sphere. A running run and an approach-#1
-    # run (its contact points cost differently) are not counted.
+    # The finished approach-#2 runs, (design, shape) -> processor seconds: a running run and an
+    # approach-#1 run (its contact points cost differently) are not among them.
     os.makedirs(os.path.join(results, "d1-ps3-cp1"))
     with open(os.path.join(results, "d1-ps3-cp1", "run.json"), "w") as f:
         json.dump({"status": "finished", "frame_timeline": {"columns": ["cpu_s"], "rows": [[500.0]]}}, f)
     matrix = ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere", "d1-ps3-cp1"]
-    by_shape = estimate.measured_by_shape(estimate.finished_runs(results, matrix))
-    if by_shape != {("sphere", "flat"): [30.5], ("sphere", "sloped"): [12.0]}:
-        failures.append("measured by shape: %s; expected sphere flat [30.5], sloped [12.0] only" % by_shape)
-    for only, expected in ((["d2-sphere"], 30.5), (["d4-sphere"], 12.0), (["d2-sphere", "d4-sphere"], 30.5)):
-        wall = estimate.estimate(dict(base, only=only), root, out=io.StringIO(), measured=by_shape)
-        if abs(wall - expected) > 1e-9:
-            failures.append("%s from measured runs on 2 cores: wall %.2f s, expected %.2f s"
-                            % (" and ".join(only), wall, expected))
-    # A flat run's time does not stand for a sloped run of the shape, nor an approach-#2 run's for an
-    # approach-#1 run: both take the speed figure (design-aware: the cube's own flat fraction).
-    cubes = dict(flat, designs=[1, 3], approach1={"designs": [1], "shapes": ["ps3"]})
-    measured = {("ps3", "flat"): [7.0e5]}
-    for only, design in ((["d3-ps3"], 3), (["d1-ps3-cp1"], 1)):
-        wall = estimate.estimate(dict(cubes, only=only), root, out=io.StringIO(), measured=measured)
-        expected = estimate.run_seconds(cubes, speeds, "ps3", design)
+    by_run = estimate.measured_by_run(estimate.finished_runs(results, matrix))
+    if by_run != {(1, "sphere"): 30.5, (3, "sphere"): 12.0}:
+        failures.append("measured by run: %s; expected d1-sphere 30.5, d3-sphere 12.0 only" % by_run)
+    # The design x shape fit: times that are a design's factor times a shape's are predicted exactly for
+    # a pair never run (d2-ps3 from d2-sphere and the two shapes' ratio in designs 1 and 3), whatever
+    # that pair's kind of hopper; an approach-#1 run and a pair that no chain of runs joins (design 4,
+    # run for a shape run nowhere else) take the speed figure.
+    factor = {1: 1.0, 2: 1.6, 3: 0.7, 4: 2.0}
+    cost = {"sphere": 50.0, "ps3": 4000.0, "cls1": 300.0}
+    runs = {(1, "sphere"): 0, (2, "sphere"): 0, (3, "sphere"): 0, (1, "ps3"): 0, (3, "ps3"): 0, (4, "cls1"): 0}
+    runs = {(d, s): factor[d] * cost[s] for d, s in runs}
+    fit = estimate.design_shape_fit(runs)
+    for design, shape in ((2, "ps3"), (1, "sphere"), (3, "ps3")):
+        expected = factor[design] * cost[shape]
+        got = fit(design, shape)
+        if got is None or abs(got - expected) > 1e-9 * expected:
+            failures.append("fit of d%d-%s: %s, expected %.1f s" % (design, shape, got, expected))
+    for design, shape in ((4, "ps3"), (1, "cls1"), (5, "sphere"), (1, "ps2")):
+        if fit(design, shape) is not None:
+            failures.append("fit of d%d-%s: %s, expected none (no chain of runs joins them)"
+                            % (design, shape, fit(design, shape)))
+    # A run that does not fit exactly: the least-squares fit halves the disagreement of two designs.
+    noisy = dict(runs)
+    noisy[(3, "ps3")] *= math.exp(0.2)
+    got = estimate.design_shape_fit(noisy)(2, "ps3")
+    expected = factor[2] * cost["ps3"] * math.exp(0.1)
+    if got is None or abs(got - expected) > 1e-6 * expected:
+        failures.append("least-squares fit of d2-ps3 with d3-ps3 20 %% off: %s, expected %.1f s" % (got, expected))
+    cubes = dict(flat, designs=[1, 2, 3, 4], shapes=["sphere", "ps3"],
+                 approach1={"designs": [1], "shapes": ["ps3"]})
+    wall = estimate.estimate(dict(cubes, only=["d2-ps3"]), root, out=io.StringIO(), measured=runs)
+    if abs(wall - factor[2] * cost["ps3"]) > 1e-9 * wall:
+        failures.append("d2-ps3 from the fit: wall %.1f s, expected %.1f s" % (wall, factor[2] * cost["ps3"]))
+    for only, shape, design in ((["d1-ps3-cp1"], "ps3", 1), (["d4-ps3"], "ps3", 4)):
+        wall = estimate.estimate(dict(cubes, only=only), root, out=io.StringIO(), measured=runs)
+        expected = estimate.run_seconds(cubes, speeds, shape, design)
         if abs(wall - expected) > 1e-9 * expected:
-            failures.append("%s beside a finished flat cube run: wall %.1f s, expected the speed figure's %.1f s"
+            failures.append("%s beside the finished runs: wall %.1f s, expected the speed figure's %.1f s"
                             % (only[0], wall, expected))
-    wall = estimate.estimate(dict(cubes, only=["d1-ps3"]), root, out=io.StringIO(), measured=measured)
-    if abs(wall - 7.0e5) > 1e-9 * 7.0e5:
-        failures.append("d1-ps3 beside a finished flat cube run: wall %.1f s, expected its 7e5 s" % wall)
     # Without a speed file the measured shapes still give an estimate.
     os.rename(os.path.join(root, "speeds.json"), os.path.join(root, "speeds.moved"))
-    wall = estimate.estimate(dict(base, only=["d2-sphere"]), root, out=io.StringIO(), measured=by_shape)
-    if wall is None or abs(wall - 30.5) > 1e-9:
-        failures.append("measured runs without a speed file: wall %s, expected 30.5 s" % wall)
+    wall = estimate.estimate(dict(base, only=["d2-sphere"]), root, out=io.StringIO(), measured=runs)
+    if wall is None or abs(wall - factor[2] * cost["sphere"]) > 1e-9 * wall:
+        failures.append("measured runs without a speed file: wall %s, expected %.1f s"
+                        % (wall, factor[2] * cost["sphere"]))
 if failures:
     print("\n".join(failures))
     sys.exit(1)
