@@ -111,11 +111,14 @@ def design_shape_fit(runs):
     return predict
 
 
-def estimate(config, root, out=sys.stderr, done=(), measured=None):
+def estimate(config, root, out=sys.stderr, done=(), measured=None, spent=None):
     """Prints and returns the wall time of the matrix's runs not in `done`. `measured`: (design, shape) ->
     processor seconds of finished approach-#2 runs (measured_by_run); their design x shape fit is
-    preferred to the speed figures for approach-#2 runs it can predict."""
+    preferred to the speed figures for approach-#2 runs it can predict. `spent`: run -> processor seconds
+    already spent on a run that will resume from its checkpoint (spent_so_far), taken off its estimate
+    (down to zero for a run past it)."""
     measured = measured or {}
+    spent = spent or {}
     fit = design_shape_fit(measured)
     path = os.path.join(root, config["speeds"])
     speeds = {}
@@ -138,6 +141,7 @@ def estimate(config, root, out=sys.stderr, done=(), measured=None):
         if seconds is None:
             unknown.append(name)
             continue
+        seconds = max(0.0, seconds - spent.get(name, 0.0))
         count, total, from_fit = per_shape.get(group, (0, 0.0, 0))
         per_shape[group] = (count + 1, total + seconds, from_fit + (fitted is not None))
         longest = max(longest, seconds)
@@ -167,6 +171,12 @@ def estimate(config, root, out=sys.stderr, done=(), measured=None):
         print("  no speed figure for: " + ", ".join(unknown), file=out)
     print("  total %s of one core; wall time about %s (an upper bound where runs stop early)"
           % (duration(total), duration(wall)), file=out)
+    under_way = [run for run in spent if run not in done]
+    if under_way:
+        print("  (taken off: the %s of processor time already spent on %s, which resume%s from %s checkpoint%s)"
+              % (duration(sum(spent[r] for r in under_way)), ", ".join(sorted(under_way)),
+                 "s" if len(under_way) == 1 else "", "its" if len(under_way) == 1 else "their",
+                 "" if len(under_way) == 1 else "s"), file=out)
     return wall
 
 
@@ -206,6 +216,19 @@ def finished_runs(results, runs):
         if status == "finished":
             finished[run] = cpu
     return finished
+
+
+def spent_so_far(results, runs):
+    """run -> processor seconds its run.json records, for the runs among `runs` that are not finished
+    but hold a checkpoint.bin: what a resume keeps (the record may be a little newer than the
+    checkpoint, so this errs towards the short side by at most one checkpoint interval)."""
+    spent = {}
+    for run in runs:
+        status, cpu = run_record(results, run)
+        if status not in (None, "finished", "unreadable") and cpu is not None and os.path.exists(
+                os.path.join(results, run, "checkpoint.bin")):
+            spent[run] = cpu
+    return spent
 
 
 def runs_with_results(results, finished, archives=False):
@@ -309,7 +332,8 @@ def main():
         with open(os.path.join(os.path.dirname(here), config["speeds"])) as f:
             leave_one_out(config, json.load(f)["shapes"], measured)
         return
-    estimate(config, os.path.dirname(here), out=sys.stdout, done=done, measured=measured)
+    spent = spent_so_far(args.results, [name for name, _, _ in run_matrix(config)]) if args.results else None
+    estimate(config, os.path.dirname(here), out=sys.stdout, done=done, measured=measured, spent=spent)
 
 
 if __name__ == "__main__":

@@ -211,10 +211,8 @@ def main(argv=None):
         print("study: the %d finished runs took %s of processor time" % (count, estimate.duration(seconds)))
     if len(finished) < len(runs):
         done = estimate.runs_with_results(results, finished, archives=True)
-        estimate.estimate(config, root, out=sys.stdout, done=done, measured=estimate.measured_by_run(finished))
-        if any(counts.get(s) for s in ("running", "stale", "interrupted")):
-            print("study: (a run under way or interrupted is counted whole: its processor time so far is not "
-                  "taken off)")
+        estimate.estimate(config, root, out=sys.stdout, done=done, measured=estimate.measured_by_run(finished),
+                          spent=estimate.spent_so_far(results, runs))
     return 0
 
 

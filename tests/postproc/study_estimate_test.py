@@ -31,6 +31,13 @@ with tempfile.TemporaryDirectory() as root:
         wall = estimate.estimate(dict(base, only=only), root, out=io.StringIO())
         if abs(wall - expected) > 1e-9 * expected:
             failures.append("%d run(s) on 2 cores: wall %.1f s, expected %.1f s" % (len(only), wall, expected))
+    # Processor time already spent on a run that resumes from its checkpoint is taken off its estimate,
+    # down to zero.
+    for spent, expected in ((100.0, one - 100.0), (2 * one, 0.0)):
+        wall = estimate.estimate(dict(base, only=["d1-sphere"]), root, out=io.StringIO(),
+                                 spent={"d1-sphere": spent})
+        if abs(wall - expected) > 1e-9 * one:
+            failures.append("d1-sphere with %.0f s spent: wall %.1f s, expected %.1f s" % (spent, wall, expected))
     # One long run beside a short one: the long one sets the wall time.
     mixed = dict(base, only=["d1-sphere", "d1-ps3"], shapes=["sphere", "ps3"])
     long_run = estimate.run_seconds(mixed, speeds, "ps3")

@@ -84,8 +84,11 @@ with tempfile.TemporaryDirectory() as root:
     summary = "1 finished, 1 running, 1 stale, 1 interrupted, 1 failed, 1 not started"
     if summary not in out.stdout:
         failures.append("no summary '%s' in:\n%s" % (summary, out.stdout))
-    if "counted whole" not in out.stdout:
-        failures.append("the estimate does not say that runs under way are counted whole")
+    # The processor time of the runs that resume from a checkpoint (d3 and d4, 40 s and 60 s) is taken
+    # off the estimate; d2's is not: it has no checkpoint, so a restart begins at t = 0.
+    taken = "taken off: the 1m40s of processor time already spent on d3-sphere, d4-sphere, which resume from"
+    if taken not in out.stdout:
+        failures.append("no '%s' in:\n%s" % (taken, out.stdout))
 if failures:
     print("\n".join(failures))
     sys.exit(1)
