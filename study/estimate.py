@@ -160,7 +160,7 @@ def estimate(config, root, out=sys.stderr, done=(), measured=None, spent=None):
     for (shape, kind), (count, seconds, from_fit) in sorted(per_shape.items(), key=lambda kv: -kv[1][1]):
         label = "%s %s" % (shape, kind)
         if from_fit == count:
-            print("  %-13s %2d runs x %9s  (design x shape fit of the %d finished runs in this tree)"
+            print("  %-13s %2d runs x %9s  (design x shape fit of the %d finished approach-#2 runs in this tree)"
                   % (label, count, duration(seconds / count), len(measured)), file=out)
             continue
         figure = speeds[shape]
