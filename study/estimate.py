@@ -160,8 +160,8 @@ def estimate(config, root, out=sys.stderr, done=(), measured=None, spent=None):
     for (shape, kind), (count, seconds, from_fit) in sorted(per_shape.items(), key=lambda kv: -kv[1][1]):
         label = "%s %s" % (shape, kind)
         if from_fit == count:
-            print("  %-13s %2d runs x %9s  (design x shape fit of the %d finished approach-#2 runs in this tree)"
-                  % (label, count, duration(seconds / count), len(measured)), file=out)
+            print("  %-13s %2d runs x %9s  (design x shape fit of the %d finished approach-#2 runs in this "
+                  "tree)" % (label, count, duration(seconds / count), len(measured)), file=out)
             continue
         figure = speeds[shape]
         print("  %-13s %2d runs x %9s  (%s%.3g body-steps/s measured at load %.1f)"
@@ -173,8 +173,8 @@ def estimate(config, root, out=sys.stderr, done=(), measured=None, spent=None):
           % (duration(total), duration(wall)), file=out)
     under_way = [run for run in spent if run not in done]
     if under_way:
-        print("  (taken off: the %s of processor time already spent on %s, which resume%s from %s checkpoint%s)"
-              % (duration(sum(spent[r] for r in under_way)), ", ".join(sorted(under_way)),
+        print("  (taken off: the %s of processor time already spent on %s, which resume%s from %s "
+              "checkpoint%s)" % (duration(sum(spent[r] for r in under_way)), ", ".join(sorted(under_way)),
                  "s" if len(under_way) == 1 else "", "its" if len(under_way) == 1 else "their",
                  "" if len(under_way) == 1 else "s"), file=out)
     return wall

@@ -211,8 +211,8 @@ def main(argv=None):
         print("study: the %d finished runs took %s of processor time" % (count, estimate.duration(seconds)))
     if len(finished) < len(runs):
         done = estimate.runs_with_results(results, finished, archives=True)
-        estimate.estimate(config, root, out=sys.stdout, done=done, measured=estimate.measured_by_run(finished),
-                          spent=estimate.spent_so_far(results, runs))
+        estimate.estimate(config, root, out=sys.stdout, done=done,
+                          measured=estimate.measured_by_run(finished), spent=estimate.spent_so_far(results, runs))
     return 0
 
 

@@ -3,7 +3,8 @@
 
 One run of a shape alone must take that run's time (it was halved on two cores); two equal runs on two
 cores take one run's time; four take two. The processor time of finished runs is read from their
-run.json, and their design x shape fit predicts the runs it can reach and no others. usage: study_estimate_test.py SOURCE_DIR
+run.json, and their design x shape fit predicts the runs it can reach and no others.
+usage: study_estimate_test.py SOURCE_DIR
 """
 import io
 import json
@@ -108,8 +109,8 @@ with tempfile.TemporaryDirectory() as root:
     # run for a shape run nowhere else) take the speed figure.
     factor = {1: 1.0, 2: 1.6, 3: 0.7, 4: 2.0}
     cost = {"sphere": 50.0, "ps3": 4000.0, "cls1": 300.0}
-    runs = {(1, "sphere"): 0, (2, "sphere"): 0, (3, "sphere"): 0, (1, "ps3"): 0, (3, "ps3"): 0, (4, "cls1"): 0}
-    runs = {(d, s): factor[d] * cost[s] for d, s in runs}
+    pairs = [(1, "sphere"), (2, "sphere"), (3, "sphere"), (1, "ps3"), (3, "ps3"), (4, "cls1")]
+    runs = {(d, s): factor[d] * cost[s] for d, s in pairs}
     fit = estimate.design_shape_fit(runs)
     for design, shape in ((2, "ps3"), (1, "sphere"), (3, "ps3")):
         expected = factor[design] * cost[shape]
@@ -126,7 +127,8 @@ with tempfile.TemporaryDirectory() as root:
     got = estimate.design_shape_fit(noisy)(2, "ps3")
     expected = factor[2] * cost["ps3"] * math.exp(0.1)
     if got is None or abs(got - expected) > 1e-6 * expected:
-        failures.append("least-squares fit of d2-ps3 with d3-ps3 20 %% off: %s, expected %.1f s" % (got, expected))
+        failures.append("least-squares fit of d2-ps3 with d3-ps3 20 %% off: %s, expected %.1f s"
+                        % (got, expected))
     cubes = dict(flat, designs=[1, 2, 3, 4], shapes=["sphere", "ps3"],
                  approach1={"designs": [1], "shapes": ["ps3"]})
     wall = estimate.estimate(dict(cubes, only=["d2-ps3"]), root, out=io.StringIO(), measured=runs)
