@@ -29,6 +29,7 @@ import argparse
 import json
 import math
 import os
+import statistics
 import sys
 
 import yaml
@@ -115,7 +116,7 @@ def estimate(config, root, out=sys.stderr, done=(), measured=None, spent=None):
     """Prints and returns the wall time of the matrix's runs not in `done`. `measured`: (design, shape) ->
     processor seconds of finished approach-#2 runs (measured_by_run); their design x shape fit is
     preferred to the speed figures for approach-#2 runs it can predict. `spent`: run -> processor seconds
-    already spent on a run that will resume from its checkpoint (spent_so_far), taken off its estimate
+    already spent on a run that will resume from its checkpoint (read_runs), taken off its estimate
     (down to zero for a run past it)."""
     measured = measured or {}
     spent = spent or {}
@@ -206,29 +207,27 @@ def run_status(results, run):
     return run_record(results, run)[0]
 
 
-def finished_runs(results, runs):
-    """run -> processor seconds (None when its run.json has no frame timeline) of the runs among `runs`
-    whose run.json in the results tree says finished, in the order of `runs`: one read of each run.json
-    serves the runs with results, the measured total and the per-shape figures below."""
-    finished = {}
+def read_runs(results, runs):
+    """(finished, spent) from one read of each run.json of `runs` in the results tree, in the order of
+    `runs`. finished: run -> processor seconds (None when its run.json has no frame timeline) of the runs
+    whose run.json says finished; it serves the runs with results, the measured total and the fit below.
+    spent: run -> processor seconds its run.json records, for the runs not finished that hold a
+    checkpoint.bin: what a resume keeps (the record may be a little newer than the checkpoint, so this
+    errs towards the short side by at most one checkpoint interval)."""
+    finished, spent = {}, {}
     for run in runs:
         status, cpu = run_record(results, run)
         if status == "finished":
             finished[run] = cpu
-    return finished
-
-
-def spent_so_far(results, runs):
-    """run -> processor seconds its run.json records, for the runs among `runs` that are not finished
-    but hold a checkpoint.bin: what a resume keeps (the record may be a little newer than the
-    checkpoint, so this errs towards the short side by at most one checkpoint interval)."""
-    spent = {}
-    for run in runs:
-        status, cpu = run_record(results, run)
-        if status not in (None, "finished", "unreadable") and cpu is not None and os.path.exists(
+        elif status not in (None, "unreadable") and cpu is not None and os.path.exists(
                 os.path.join(results, run, "checkpoint.bin")):
             spent[run] = cpu
-    return spent
+    return finished, spent
+
+
+def finished_runs(results, runs):
+    """The finished runs among `runs` (read_runs), run -> processor seconds."""
+    return read_runs(results, runs)[0]
 
 
 def runs_with_results(results, finished, archives=False):
@@ -285,11 +284,9 @@ def leave_one_out(config, speeds, measured, out=sys.stdout):
         print("d%d-%-9s %9s    %s %s" % (design, shape, duration(seconds), cells[0], cells[1]), file=out)
     for label, values in errors.items():
         if values:
-            sizes = sorted(abs(v) for v in values)
-            middle = len(sizes) // 2
-            median = sizes[middle] if len(sizes) % 2 else 0.5 * (sizes[middle - 1] + sizes[middle])
+            sizes = [abs(v) for v in values]
             print("%s: %d runs predicted, median error %.1f %%, largest %.1f %%"
-                  % (label, len(sizes), 100.0 * median, 100.0 * sizes[-1]), file=out)
+                  % (label, len(sizes), 100.0 * statistics.median(sizes), 100.0 * max(sizes)), file=out)
     return errors
 
 
@@ -319,10 +316,10 @@ def main():
     for file in [os.path.join(here, "config.yaml")] + args.configfile:
         with open(file) as f:
             config.update(yaml.safe_load(f) or {})
-    done = ()
+    done, spent = (), None
     if args.results:
         runs = [name for name, _, _ in run_matrix(config)]
-        finished = finished_runs(args.results, runs)
+        finished, spent = read_runs(args.results, runs)
         done = runs_with_results(args.results, finished, archives=True)
         seconds, count = measured_seconds(finished)
         print("study: %d finished runs in %s took %s of processor time (their run.json)"
@@ -332,7 +329,6 @@ def main():
         with open(os.path.join(os.path.dirname(here), config["speeds"])) as f:
             leave_one_out(config, json.load(f)["shapes"], measured)
         return
-    spent = spent_so_far(args.results, [name for name, _, _ in run_matrix(config)]) if args.results else None
     estimate(config, os.path.dirname(here), out=sys.stdout, done=done, measured=measured, spent=spent)
 
 

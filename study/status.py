@@ -205,14 +205,14 @@ def main(argv=None):
     order = ("finished", "running", "stale", "interrupted", "failed", "unreadable", "missing")
     print("study: %d runs in %s: %s" % (len(runs), results, ", ".join(
         "%d %s" % (counts[s], "not started" if s == "missing" else s) for s in order if s in counts)))
-    finished = estimate.finished_runs(results, runs)
+    finished, spent = estimate.read_runs(results, runs)
     seconds, count = estimate.measured_seconds(finished)
     if count:
         print("study: the %d finished runs took %s of processor time" % (count, estimate.duration(seconds)))
     if len(finished) < len(runs):
         done = estimate.runs_with_results(results, finished, archives=True)
         estimate.estimate(config, root, out=sys.stdout, done=done,
-                          measured=estimate.measured_by_run(finished), spent=estimate.spent_so_far(results, runs))
+                          measured=estimate.measured_by_run(finished), spent=spent)
     return 0
 
 
