@@ -27,6 +27,7 @@
 #include <vtkXMLUnstructuredGridWriter.h>
 
 #include <algorithm>
+#include <array>
 #include <boost/program_options.hpp>
 #include <chrono>
 #include <cmath>
@@ -345,6 +346,36 @@ Row time_rows(const std::string& method, const std::string& shape, std::vector<s
   return r;
 }
 
+// Which candidate the warm starts name, and how the warm query settled: a certificate (no round) or a
+// round. The certificates only cover some features (the inscribed ball mostly a face against a vertex,
+// the parallelepiped only cube pairs), so this says where a new certificate would pay.
+void print_warm_mix(const std::string& label, std::vector<std::unique_ptr<Pair>>& pairs,
+                    const CommonPlaneSettings& fcp) {
+  using F = CommonPlaneFeature;
+  const std::pair<F, const char*> kinds[] = {{F::kNone, "none"},
+                                             {F::kFaceOfA, "face-A"},
+                                             {F::kFaceOfB, "face-B"},
+                                             {F::kVertexVertex, "vert-vert"},
+                                             {F::kEdgeEdge, "edge-edge"},
+                                             {F::kEdgeOfAVertexOfB, "edge-vert"},
+                                             {F::kVertexOfAEdgeOfB, "vert-edge"}};
+  std::map<F, std::array<int, 2>> count;  // feature -> {warm starts, of those certified}
+  for (auto& p : pairs) {
+    const CommonPlaneWarmStart ws = warm_start(p->previous);
+    const CommonPlane cp = find_common_plane(p->va, p->vb, fcp, &ws);
+    auto& c = count[ws.feature];
+    ++c[0];
+    if (cp.certified) ++c[1];
+  }
+  std::printf("warm starts %s (%zu): feature share %% (certified %% of them)", label.c_str(), pairs.size());
+  const double n = static_cast<double>(pairs.size());
+  for (const auto& [kind, name] : kinds)
+    if (count.count(kind))
+      std::printf(" %s %.1f (%.0f)", name, 100.0 * count[kind][0] / n,
+                  100.0 * count[kind][1] / std::max(1, count[kind][0]));
+  std::printf("\n");
+}
+
 // Row keys for --methods: cundall-new, cundall-warm, cundall-curve, fcp-new, fcp-warm, fcp-warm-ng,
 // points1, points2, contact.
 void run_set(const std::string& label, std::vector<std::unique_ptr<Pair>>& pairs, int reps, double overhead,
@@ -387,8 +418,10 @@ void run_set(const std::string& label, std::vector<std::unique_ptr<Pair>>& pairs
   if (want("fcp-warm-ng"))
     rows.push_back(
         time_rows("FCP warm n,g", label, pairs, reps, overhead, plane_query(fcp, Start::kWarmNoCache)));
-  if (want("fcp-warm"))
+  if (want("fcp-warm")) {
     rows.push_back(time_rows("FCP warm", label, pairs, reps, overhead, plane_query(fcp, Start::kWarm)));
+    print_warm_mix(label, pairs, fcp);
+  }
   // Contact points on the exact-to-rounding FCP plane.
   for (auto& p : pairs) p->plane = find_common_plane(p->va, p->vb, fcp);
   ContactPointScratch scratch;
