@@ -388,6 +388,65 @@ bool certified_best(const PolyhedronView& a, const PolyhedronView& b, const Stat
   return ball_inside(a, b.vertices[cur.q], depth, slack) || ball_inside(b, a.vertices[cur.p], depth, slack);
 }
 
+// Whether the ball of `radius` about the origin lies inside v's solid swept by minus the segment [y0, y1]
+// (world points): the Minkowski sum has the view's faces, each moved by the segment's end that lies
+// deeper along its normal, and one facet for each edge of the view whose two faces the segment
+// direction u separates (the silhouette seen along u), normal to the edge and to u. Every test is a
+// lower bound of the sum's support along a facet normal, less its own rounding and, for an edge facet,
+// the support's change over the computed normal's direction error.
+bool ball_inside_swept(const PolyhedronView& v, const Vec3& y0, const Vec3& y1, double radius, double slack) {
+  constexpr double eps = 0.5 * std::numeric_limits<double>::epsilon();
+  const PolyhedronShape& shape = *v.shape;
+  const Mat3 to_body = v.rotation.transpose();
+  const Vec3 l0 = to_body * (y0 - v.position), l1 = to_body * (y1 - v.position);
+  const Vec3 u = l1 - l0;
+  const double u_len = u.norm();
+  // The sum lies within `reach` of the origin, which bounds the change of its support per radian.
+  const double reach = shape.bounding_radius() + std::max(l0.norm(), l1.norm());
+  const double rounding = 16.0 * eps * (v.position.norm() + std::max(y0.norm(), y1.norm()) + reach);
+  const double need = radius + 2.0 * shape.face_flatness() - slack + rounding;
+  if (!(need < radius + 2.0 * shape.face_flatness())) return false;  // the rounding exceeds the slack
+  const auto& faces = shape.faces();
+  for (const PolyhedronFace& f : faces)
+    if (!(f.offset - std::min(f.normal.dot(l0), f.normal.dot(l1)) >= need)) return false;
+  // An edge is kept unless both faces lie clearly on one side of u (a kept non-silhouette edge only
+  // adds a valid, stricter test).
+  const double side = 1e-9 * u_len;
+  const auto& body = shape.vertices();
+  for (const PolyhedronEdge& e : shape.edges()) {
+    const Vec3& n0 = faces[e.faces[0]].normal;
+    const Vec3& n1 = faces[e.faces[1]].normal;
+    const double s0 = n0.dot(u), s1 = n1.dot(u);
+    if ((s0 > side && s1 > side) || (s0 < -side && s1 < -side)) continue;
+    const Vec3& x0 = body[e.vertices[0]];
+    const Vec3 d = body[e.vertices[1]] - x0;
+    Vec3 m = d.cross(u);
+    const double len = m.norm();
+    const double sine = len / (d.norm() * u_len);
+    if (!(sine > 1e-6)) return false;  // nearly parallel: the facet's normal is too uncertain
+    m /= len;
+    if (m.dot(n0 + n1) < 0.0) m = -m;
+    const double support = m.dot(x0) - std::min(m.dot(l0), m.dot(l1));
+    if (!(support - reach * 16.0 * eps / sine >= need)) return false;
+  }
+  return true;
+}
+
+// The swept-ball certificate for an edge-edge contact (rationale): the Minkowski difference A - B holds
+// A - e_B and e_A - B for the contact's edges e_A of A and e_B of B; if either holds the ball of radius
+// -g(n) about the origin (less half the tie tolerance), no plane beats cur's by that much.
+bool edge_certified(const PolyhedronView& a, const PolyhedronView& b, const State& cur, double tie) {
+  if (cur.feature.kind != CommonPlaneFeature::kEdgeEdge) return false;
+  const double depth = -cur.gap;
+  if (!(depth > 0.0)) return false;
+  const double slack = 0.5 * tie;
+  const PolyhedronEdge& eb = b.shape->edges()[cur.feature.b];
+  if (ball_inside_swept(a, b.vertices[eb.vertices[0]], b.vertices[eb.vertices[1]], depth, slack)) return true;
+  // A - B holds e_A - B, and the ball (symmetric) lies in it exactly when it lies in B - e_A.
+  const PolyhedronEdge& ea = a.shape->edges()[cur.feature.a];
+  return ball_inside_swept(b, a.vertices[ea.vertices[0]], a.vertices[ea.vertices[1]], depth, slack);
+}
+
 // The parallelepiped certificate (common_plane.hpp): true when both bodies are parallelepipeds and no
 // direction can beat cur's gap by half the tie tolerance `tie`, so a round (which must beat it by `tie`)
 // would settle. K_A, K_B are the exact parallelepipeds spanned by the computed world centres and half
@@ -658,7 +717,8 @@ CommonPlane fast_common_plane(const PolyhedronView& a, const PolyhedronView& b, 
       for (int rounds = 0; rounds < s.fcp_warm_rounds; ++rounds) {
         ++iterations;
         if ((s.fcp_ball_certificate && certified_best(a, b, cur, tol)) ||
-            (s.fcp_parallelepiped_certificate && parallelepiped_certified(a, b, cur, tol))) {
+            (s.fcp_parallelepiped_certificate && parallelepiped_certified(a, b, cur, tol)) ||
+            (s.fcp_edge_certificate && edge_certified(a, b, cur, tol))) {
           settled = certified = true;
           break;
         }

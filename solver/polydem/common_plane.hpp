@@ -84,6 +84,20 @@
 //   at the tolerance of 1e-12 of the radii it fades out between about 0.8 and 1 m from the origin; the
 //   hoppers' beds lie within 0.6 m),
 //   leave the round to run.
+// - Swept-ball certificate (warm overlapping pairs whose plane is an edge-edge candidate, any shapes; our
+//   addition). g(m) = -h_D(m) for the Minkowski difference D = A - B, so no plane beats n by more than s
+//   when the ball of radius -g(n) - s about the origin lies inside D. D holds A - e_B and e_A - B for the
+//   contact's edges e_A and e_B, and each is a convex polytope whose facets are known: A's faces, each
+//   moved by the segment's end that lies deeper along its normal, and one facet per edge of A whose two
+//   faces the segment's direction separates, normal to that edge and to the segment. If the ball lies
+//   within every facet of either, the confirming round is skipped; the answer is the round's, so results
+//   do not change. Each facet test uses a lower bound of the support: less its rounding (a multiple of
+//   the machine epsilon times the coordinates' magnitude, so the certificate never fires 1 km from the
+//   origin, where that exceeds the half tie tolerance), less twice face_flatness() as for the ball, and
+//   for an edge facet less the support's change over its computed normal's direction error (the
+//   epsilon over the sine between edge and segment; nearly parallel ones leave the round to run). In a
+//   settled PS2 bed three quarters of the touching pairs rest edge on edge, where the ball certificate
+//   cannot fire; this one settles almost all of them.
 // The returned gap is always a full scan at the returned normal, so it stays exact even for a template
 // whose merged faces are non-planar within PolyhedronBuildOptions::plane_tolerance, where a climb could
 // misjudge a candidate by that much. The sphere bound assumes, like face_normal(), that a view's position,
@@ -137,6 +151,8 @@ struct CommonPlaneSettings {
   bool fcp_ball_certificate = true;
   // Likewise with the parallelepiped certificate (see the rationale), for pairs of box-like shapes.
   bool fcp_parallelepiped_certificate = true;
+  // Likewise with the swept-ball certificate (see the rationale), for edge-edge contacts of any shapes.
+  bool fcp_edge_certificate = true;
   double separation_growth = 1.5;  // kappa > 1 (paper §3.2)
   int max_separation_rounds = 200;
   // Ties and improvements are judged against tolerance * (bounding radius of A + of B), m: vertices
@@ -175,7 +191,7 @@ struct CommonPlane {
   Vec3 point = Vec3::Zero();    // m, on the plane: midway in the normal direction, between the extreme
                                 //   vertices p (of A) and q (of B) in the tangential directions
   int iterations = 0;           // candidate rounds (FCP, including the in-place pass) or trial rounds
-  bool certified = false;       // FCP: the last round was settled by the inscribed-ball certificate
+  bool certified = false;       // FCP: the in-place pass ended on a certificate (ball or parallelepiped)
   int separation_rounds = 0;    // FCP: how often tran was tried (0 when no separation was needed)
   double translation = 0.0;     // m, FCP: the tran that separated the pair (0 when none was needed)
   CommonPlaneMethod method = CommonPlaneMethod::kFastCommonPlane;

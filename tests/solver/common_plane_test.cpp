@@ -368,8 +368,9 @@ TEST_F(CommonPlaneRandom, BallCertificateGivesTheRoundsAnswer) {
   int certified = 0, overlapping = 0;
   CommonPlaneSettings with, without;
   without.fcp_ball_certificate = false;
-  // The other certificate is off in both, so that this one is what differs.
+  // The other certificates are off in both, so that this one is what differs.
   with.fcp_parallelepiped_certificate = without.fcp_parallelepiped_certificate = false;
+  with.fcp_edge_certificate = without.fcp_edge_certificate = false;
   for (int k = 0; k < count; ++k) {
     const std::uint64_t seed = 7000 + k;
     SplitMix64 rng(seed);
@@ -406,6 +407,7 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateGivesTheRoundsAnswer) {
   const int count = 500;
   CommonPlaneSettings with, without;
   without.fcp_parallelepiped_certificate = false;
+  with.fcp_edge_certificate = without.fcp_edge_certificate = false;  // the ball's may fire in both
   const PolyhedronShape& cube = (*paper_)[2];
   const PolyhedronShape& ps2 = (*paper_)[1];
   for (const double origin : {0.0, 0.3, 1000.0}) {
@@ -459,6 +461,7 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateOnNearlyAlignedBoxes) {
   const int count = 400;
   CommonPlaneSettings with, without;
   without.fcp_parallelepiped_certificate = false;
+  with.fcp_edge_certificate = without.fcp_edge_certificate = false;  // the ball's may fire in both
   const PolyhedronShape& cube = (*paper_)[2];
   int fired = 0, overlapping = 0;
   for (int k = 0; k < count; ++k) {
@@ -496,6 +499,104 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateOnNearlyAlignedBoxes) {
   }
   std::printf("parallelepiped certificate, nearly aligned boxes: %d of %d overlapping pairs settled by it\n",
               fired, overlapping);
+  EXPECT_GT(overlapping, count / 2);
+}
+
+// The swept-ball certificate, like the other two, may only skip a round that would have settled: on and
+// off, every field of the plane bit for bit the same (rounds included), for random hulls, affine images
+// of the paper shapes and PS1 and PS2 themselves at resting overlaps one small step after the previous
+// plane. Where it fires the plane must be the brute force's optimum. It must settle most of the
+// overlapping pairs whose warm start is an edge-edge plane (those the ball certificate cannot), at the
+// origin and 0.52 m from it, and never 1 km from the origin, where the rounding of the coordinates
+// exceeds the half tie tolerance it has to stay within.
+TEST_F(CommonPlaneRandom, EdgeCertificateGivesTheRoundsAnswer) {
+  const int count = 500;
+  CommonPlaneSettings with, without;
+  without.fcp_edge_certificate = false;
+  // The other certificates are off in both, so that this one is what differs.
+  with.fcp_ball_certificate = without.fcp_ball_certificate = false;
+  with.fcp_parallelepiped_certificate = without.fcp_parallelepiped_certificate = false;
+  for (const double origin : {0.0, 0.3, 1000.0}) {
+    int fired = 0, edge_edge_overlapping = 0;
+    for (int k = 0; k < count; ++k) {
+      const std::uint64_t seed = 15000 + k;
+      SplitMix64 rng(seed);
+      auto pick = [&]() {
+        return rng.uniform() < 0.3 ? (*paper_)[rng.uniform() < 0.5 ? 0 : 1] : random_shape(rng, *paper_);
+      };
+      const PolyhedronShape a = pick(), b = pick();
+      const double scale = a.bounding_radius() + b.bounding_radius();
+      WarmPair pair;
+      make_warm_pair(rng, a, b, Vec3::Constant(origin), with, pair);
+      const CommonPlane on = find_common_plane(pair.va, pair.vb, with, &pair.warm);
+      const CommonPlane off = find_common_plane(pair.va, pair.vb, without, &pair.warm);
+      EXPECT_FALSE(off.certified);
+      EXPECT_TRUE(same_plane(on, off, true))
+          << "seed " << seed << " at " << origin << " m: gap " << on.gap << " vs " << off.gap;
+      if (pair.warm.feature == CommonPlaneFeature::kEdgeEdge && on.gap < 0.0) ++edge_edge_overlapping;
+      if (!on.certified) continue;
+      ++fired;
+      const BruteForce bf = brute_force(pair.va, pair.vb, 0);
+      EXPECT_LE(bf.gap, on.gap + 1e-12 * scale) << "certified but not the best plane, seed " << seed;
+    }
+    std::printf(
+        "edge certificate at %g m: %d of %d warm pairs settled without a round (%d overlapping "
+        "edge-edge warm starts)\n",
+        origin, fired, count, edge_edge_overlapping);
+    if (origin < 1.0) {
+      EXPECT_GT(edge_edge_overlapping, count / 10);
+      EXPECT_GT(fired, edge_edge_overlapping / 2);
+    } else {
+      EXPECT_EQ(fired, 0);
+    }
+  }
+}
+
+// The same where the certificate's uncertain cases are: two bodies of one shape turned against each
+// other by 1e-2 to 1e-9 rad (edges nearly parallel, faces nearly flush), pressed together along one of
+// A's face normals with an offset across it, overlaps up to 5 % of the radii, warm starts one small step
+// old. Planes bit for bit equal with it on and off; where it fires, the brute force's optimum.
+TEST_F(CommonPlaneRandom, EdgeCertificateOnNearlyAlignedBodies) {
+  const int count = 400;
+  CommonPlaneSettings with, without;
+  without.fcp_edge_certificate = false;
+  int fired = 0, overlapping = 0;
+  for (int k = 0; k < count; ++k) {
+    const std::uint64_t seed = 16000 + k;
+    SplitMix64 rng(seed);
+    const PolyhedronShape a =
+        rng.uniform() < 0.5 ? (*paper_)[rng.uniform() < 0.5 ? 0 : 1] : random_shape(rng, *paper_);
+    const PolyhedronShape& b = a;
+    const double scale = a.bounding_radius() + b.bounding_radius();
+    const double tilt = std::pow(10.0, -rng.uniform(2.0, 9.0));
+    Mat3 ra = random_rotation(rng);
+    Mat3 rb = ra * Eigen::AngleAxisd(tilt, random_unit(rng)).toRotationMatrix();
+    const Vec3 pa = Vec3(0.1, -0.05, 0.3) + 0.01 * gaussian3(rng);
+    const Vec3 axis = ra * a.faces()[static_cast<int>(rng.uniform() * a.face_count())].normal;
+    const Vec3 across = axis.cross(random_unit(rng)).normalized();
+    std::vector<Vec3> sa, sb;
+    const PolyhedronView va0 = make_polyhedron_view(a, pa, ra, sa);
+    Vec3 pb = pa + rng.uniform(0.0, 0.6) * a.bounding_radius() * across;
+    PolyhedronView vb0 = make_polyhedron_view(b, pb, rb, sb);
+    pb += (-common_plane_gap(va0, vb0, axis)) * axis;
+    const double overlap = rng.uniform(0.0, 0.05) * scale;
+    const CommonPlaneWarmStart warm = press_to_overlap(va0, b, rb, overlap, with, pb, sb);
+    rb = Eigen::AngleAxisd(std::pow(10.0, -rng.uniform(4.0, 8.0)), random_unit(rng)).toRotationMatrix() * rb;
+    pb += 1e-6 * random_unit(rng);
+    const PolyhedronView va = make_polyhedron_view(a, pa, ra, sa);
+    const PolyhedronView vb = make_polyhedron_view(b, pb, rb, sb);
+    const CommonPlane on = find_common_plane(va, vb, with, &warm);
+    const CommonPlane off = find_common_plane(va, vb, without, &warm);
+    EXPECT_TRUE(same_plane(on, off, true))
+        << "seed " << seed << ", tilt " << tilt << ": gap " << on.gap << " vs " << off.gap;
+    if (on.gap < 0.0) ++overlapping;
+    if (!on.certified || off.certified) continue;  // not settled by the edge certificate
+    ++fired;
+    const BruteForce bf = brute_force(va, vb, 0);
+    EXPECT_LE(bf.gap, on.gap + 1e-12 * scale) << "certified but not the best plane, seed " << seed;
+  }
+  std::printf("edge certificate, nearly aligned bodies: %d of %d overlapping pairs settled by it\n", fired,
+              overlapping);
   EXPECT_GT(overlapping, count / 2);
 }
 
