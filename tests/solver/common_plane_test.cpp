@@ -452,22 +452,23 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateGivesTheRoundsAnswer) {
   }
 }
 
-// The same on the configurations of a resting box bed, where the certificate's uncertain cases are:
-// boxes turned against each other by 1e-2 to 1e-9 rad (edges nearly parallel, faces nearly flush),
-// pressed together along one of A's face normals with an offset across it, overlaps up to 5 % of the
-// radii, and warm starts one small step old. Planes bit for bit equal with it on and off; where it
-// fires, the brute force's optimum.
-TEST_F(CommonPlaneRandom, ParallelepipedCertificateOnNearlyAlignedBoxes) {
-  const int count = 400;
-  CommonPlaneSettings with, without;
-  without.fcp_parallelepiped_certificate = false;
-  with.fcp_edge_certificate = without.fcp_edge_certificate = false;  // the ball's may fire in both
-  const PolyhedronShape& cube = (*paper_)[2];
-  int fired = 0, overlapping = 0;
+// Pairs of one shape (pick(rng)) in the configurations of a resting bed, where a certificate's uncertain
+// cases are: the two bodies turned against each other by 1e-2 to 1e-9 rad (edges nearly parallel, faces
+// nearly flush), pressed together along one of A's face normals with an offset across it, overlaps up to
+// 5 % of the radii, and warm starts one small step old. The planes with `with` and `without` must be bit
+// for bit equal; where only `with` settles the pair by a certificate, the plane must be the brute force's
+// optimum. Returns how many overlapping pairs there were and how many of them `with` alone settled.
+struct AlignedCounts {
+  int overlapping = 0, fired = 0;
+};
+template <class Pick>
+AlignedCounts check_nearly_aligned(int count, std::uint64_t first_seed, Pick pick,
+                                   const CommonPlaneSettings& with, const CommonPlaneSettings& without) {
+  AlignedCounts n;
   for (int k = 0; k < count; ++k) {
-    const std::uint64_t seed = 12000 + k;
+    const std::uint64_t seed = first_seed + k;
     SplitMix64 rng(seed);
-    const PolyhedronShape a = rng.uniform() < 0.5 ? cube : random_affine(cube, rng);
+    const PolyhedronShape a = pick(rng);
     const PolyhedronShape& b = a;
     const double scale = a.bounding_radius() + b.bounding_radius();
     const double tilt = std::pow(10.0, -rng.uniform(2.0, 9.0));
@@ -491,15 +492,28 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateOnNearlyAlignedBoxes) {
     const CommonPlane off = find_common_plane(va, vb, without, &warm);
     EXPECT_TRUE(same_plane(on, off, true))
         << "seed " << seed << ", tilt " << tilt << ": gap " << on.gap << " vs " << off.gap;
-    if (on.gap < 0.0) ++overlapping;
-    if (!on.certified || off.certified) continue;
-    ++fired;
+    if (on.gap < 0.0) ++n.overlapping;
+    if (!on.certified || off.certified) continue;  // not settled by the certificate that differs
+    ++n.fired;
     const BruteForce bf = brute_force(va, vb, 0);
     EXPECT_LE(bf.gap, on.gap + 1e-12 * scale) << "certified but not the best plane, seed " << seed;
   }
+  return n;
+}
+
+// The parallelepiped certificate on nearly aligned boxes and sheared boxes.
+TEST_F(CommonPlaneRandom, ParallelepipedCertificateOnNearlyAlignedBoxes) {
+  const int count = 400;
+  CommonPlaneSettings with, without;
+  without.fcp_parallelepiped_certificate = false;
+  with.fcp_edge_certificate = without.fcp_edge_certificate = false;  // the ball's may fire in both
+  const PolyhedronShape& cube = (*paper_)[2];
+  const AlignedCounts n = check_nearly_aligned(
+      count, 12000, [&](SplitMix64& rng) { return rng.uniform() < 0.5 ? cube : random_affine(cube, rng); },
+      with, without);
   std::printf("parallelepiped certificate, nearly aligned boxes: %d of %d overlapping pairs settled by it\n",
-              fired, overlapping);
-  EXPECT_GT(overlapping, count / 2);
+              n.fired, n.overlapping);
+  EXPECT_GT(n.overlapping, count / 2);
 }
 
 // The swept-ball certificate, like the other two, may only skip a round that would have settled: on and
@@ -552,52 +566,20 @@ TEST_F(CommonPlaneRandom, EdgeCertificateGivesTheRoundsAnswer) {
   }
 }
 
-// The same where the certificate's uncertain cases are: two bodies of one shape turned against each
-// other by 1e-2 to 1e-9 rad (edges nearly parallel, faces nearly flush), pressed together along one of
-// A's face normals with an offset across it, overlaps up to 5 % of the radii, warm starts one small step
-// old. Planes bit for bit equal with it on and off; where it fires, the brute force's optimum.
+// The swept-ball certificate on nearly aligned pairs of PS1, PS2, random hulls and affine images.
 TEST_F(CommonPlaneRandom, EdgeCertificateOnNearlyAlignedBodies) {
   const int count = 400;
   CommonPlaneSettings with, without;
   without.fcp_edge_certificate = false;
-  int fired = 0, overlapping = 0;
-  for (int k = 0; k < count; ++k) {
-    const std::uint64_t seed = 16000 + k;
-    SplitMix64 rng(seed);
-    const PolyhedronShape a =
-        rng.uniform() < 0.5 ? (*paper_)[rng.uniform() < 0.5 ? 0 : 1] : random_shape(rng, *paper_);
-    const PolyhedronShape& b = a;
-    const double scale = a.bounding_radius() + b.bounding_radius();
-    const double tilt = std::pow(10.0, -rng.uniform(2.0, 9.0));
-    Mat3 ra = random_rotation(rng);
-    Mat3 rb = ra * Eigen::AngleAxisd(tilt, random_unit(rng)).toRotationMatrix();
-    const Vec3 pa = Vec3(0.1, -0.05, 0.3) + 0.01 * gaussian3(rng);
-    const Vec3 axis = ra * a.faces()[static_cast<int>(rng.uniform() * a.face_count())].normal;
-    const Vec3 across = axis.cross(random_unit(rng)).normalized();
-    std::vector<Vec3> sa, sb;
-    const PolyhedronView va0 = make_polyhedron_view(a, pa, ra, sa);
-    Vec3 pb = pa + rng.uniform(0.0, 0.6) * a.bounding_radius() * across;
-    PolyhedronView vb0 = make_polyhedron_view(b, pb, rb, sb);
-    pb += (-common_plane_gap(va0, vb0, axis)) * axis;
-    const double overlap = rng.uniform(0.0, 0.05) * scale;
-    const CommonPlaneWarmStart warm = press_to_overlap(va0, b, rb, overlap, with, pb, sb);
-    rb = Eigen::AngleAxisd(std::pow(10.0, -rng.uniform(4.0, 8.0)), random_unit(rng)).toRotationMatrix() * rb;
-    pb += 1e-6 * random_unit(rng);
-    const PolyhedronView va = make_polyhedron_view(a, pa, ra, sa);
-    const PolyhedronView vb = make_polyhedron_view(b, pb, rb, sb);
-    const CommonPlane on = find_common_plane(va, vb, with, &warm);
-    const CommonPlane off = find_common_plane(va, vb, without, &warm);
-    EXPECT_TRUE(same_plane(on, off, true))
-        << "seed " << seed << ", tilt " << tilt << ": gap " << on.gap << " vs " << off.gap;
-    if (on.gap < 0.0) ++overlapping;
-    if (!on.certified || off.certified) continue;  // not settled by the edge certificate
-    ++fired;
-    const BruteForce bf = brute_force(va, vb, 0);
-    EXPECT_LE(bf.gap, on.gap + 1e-12 * scale) << "certified but not the best plane, seed " << seed;
-  }
-  std::printf("edge certificate, nearly aligned bodies: %d of %d overlapping pairs settled by it\n", fired,
-              overlapping);
-  EXPECT_GT(overlapping, count / 2);
+  const AlignedCounts n = check_nearly_aligned(
+      count, 16000,
+      [&](SplitMix64& rng) {
+        return rng.uniform() < 0.5 ? (*paper_)[rng.uniform() < 0.5 ? 0 : 1] : random_shape(rng, *paper_);
+      },
+      with, without);
+  std::printf("edge certificate, nearly aligned bodies: %d of %d overlapping pairs settled by it\n", n.fired,
+              n.overlapping);
+  EXPECT_GT(n.overlapping, count / 2);
 }
 
 // apart_along is common_plane_gap's sign, and its value when apart, bit for bit: random pairs and
