@@ -348,7 +348,7 @@ Row time_rows(const std::string& method, const std::string& shape, std::vector<s
 
 // Which candidate the warm starts name, and how the warm query settled: a certificate (no round) or a
 // round. The certificates only cover some features (the inscribed ball mostly a face against a vertex,
-// the parallelepiped only cube pairs), so this says where a new certificate would pay.
+// the parallelepiped box pairs, the swept ball edge-edge planes), so this says where a new one would pay.
 void print_warm_mix(const std::string& label, std::vector<std::unique_ptr<Pair>>& pairs,
                     const CommonPlaneSettings& fcp) {
   using F = CommonPlaneFeature;

@@ -435,7 +435,7 @@ bool ball_inside_swept(const PolyhedronView& v, const Vec3& y0, const Vec3& y1, 
 // The swept-ball certificate for an edge-edge contact (rationale): the Minkowski difference A - B holds
 // A - e_B and e_A - B for the contact's edges e_A of A and e_B of B; if either holds the ball of radius
 // -g(n) about the origin (less half the tie tolerance), no plane beats cur's by that much.
-bool edge_certified(const PolyhedronView& a, const PolyhedronView& b, const State& cur, double tie) {
+bool swept_ball_certified(const PolyhedronView& a, const PolyhedronView& b, const State& cur, double tie) {
   if (cur.feature.kind != CommonPlaneFeature::kEdgeEdge) return false;
   const double depth = -cur.gap;
   if (!(depth > 0.0)) return false;
@@ -718,7 +718,7 @@ CommonPlane fast_common_plane(const PolyhedronView& a, const PolyhedronView& b, 
         ++iterations;
         if ((s.fcp_ball_certificate && certified_best(a, b, cur, tol)) ||
             (s.fcp_parallelepiped_certificate && parallelepiped_certified(a, b, cur, tol)) ||
-            (s.fcp_edge_certificate && edge_certified(a, b, cur, tol))) {
+            (s.fcp_swept_ball_certificate && swept_ball_certified(a, b, cur, tol))) {
           settled = certified = true;
           break;
         }

@@ -152,7 +152,7 @@ struct CommonPlaneSettings {
   // Likewise with the parallelepiped certificate (see the rationale), for pairs of box-like shapes.
   bool fcp_parallelepiped_certificate = true;
   // Likewise with the swept-ball certificate (see the rationale), for edge-edge contacts of any shapes.
-  bool fcp_edge_certificate = true;
+  bool fcp_swept_ball_certificate = true;
   double separation_growth = 1.5;  // kappa > 1 (paper §3.2)
   int max_separation_rounds = 200;
   // Ties and improvements are judged against tolerance * (bounding radius of A + of B), m: vertices
@@ -191,7 +191,7 @@ struct CommonPlane {
   Vec3 point = Vec3::Zero();    // m, on the plane: midway in the normal direction, between the extreme
                                 //   vertices p (of A) and q (of B) in the tangential directions
   int iterations = 0;           // candidate rounds (FCP, including the in-place pass) or trial rounds
-  bool certified = false;       // FCP: the in-place pass ended on a certificate (ball or parallelepiped)
+  bool certified = false;       // FCP: the in-place pass ended on a certificate (see the rationale)
   int separation_rounds = 0;    // FCP: how often tran was tried (0 when no separation was needed)
   double translation = 0.0;     // m, FCP: the tran that separated the pair (0 when none was needed)
   CommonPlaneMethod method = CommonPlaneMethod::kFastCommonPlane;

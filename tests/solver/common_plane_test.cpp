@@ -370,7 +370,7 @@ TEST_F(CommonPlaneRandom, BallCertificateGivesTheRoundsAnswer) {
   without.fcp_ball_certificate = false;
   // The other certificates are off in both, so that this one is what differs.
   with.fcp_parallelepiped_certificate = without.fcp_parallelepiped_certificate = false;
-  with.fcp_edge_certificate = without.fcp_edge_certificate = false;
+  with.fcp_swept_ball_certificate = without.fcp_swept_ball_certificate = false;
   for (int k = 0; k < count; ++k) {
     const std::uint64_t seed = 7000 + k;
     SplitMix64 rng(seed);
@@ -407,7 +407,8 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateGivesTheRoundsAnswer) {
   const int count = 500;
   CommonPlaneSettings with, without;
   without.fcp_parallelepiped_certificate = false;
-  with.fcp_edge_certificate = without.fcp_edge_certificate = false;  // the ball's may fire in both
+  with.fcp_swept_ball_certificate = without.fcp_swept_ball_certificate =
+      false;  // the ball's may fire in both
   const PolyhedronShape& cube = (*paper_)[2];
   const PolyhedronShape& ps2 = (*paper_)[1];
   for (const double origin : {0.0, 0.3, 1000.0}) {
@@ -506,7 +507,8 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateOnNearlyAlignedBoxes) {
   const int count = 400;
   CommonPlaneSettings with, without;
   without.fcp_parallelepiped_certificate = false;
-  with.fcp_edge_certificate = without.fcp_edge_certificate = false;  // the ball's may fire in both
+  with.fcp_swept_ball_certificate = without.fcp_swept_ball_certificate =
+      false;  // the ball's may fire in both
   const PolyhedronShape& cube = (*paper_)[2];
   const AlignedCounts n = check_nearly_aligned(
       count, 12000, [&](SplitMix64& rng) { return rng.uniform() < 0.5 ? cube : random_affine(cube, rng); },
@@ -523,10 +525,10 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateOnNearlyAlignedBoxes) {
 // overlapping pairs whose warm start is an edge-edge plane (those the ball certificate cannot), at the
 // origin and 0.52 m from it, and never 1 km from the origin, where the rounding of the coordinates
 // exceeds the half tie tolerance it has to stay within.
-TEST_F(CommonPlaneRandom, EdgeCertificateGivesTheRoundsAnswer) {
+TEST_F(CommonPlaneRandom, SweptBallCertificateGivesTheRoundsAnswer) {
   const int count = 500;
   CommonPlaneSettings with, without;
-  without.fcp_edge_certificate = false;
+  without.fcp_swept_ball_certificate = false;
   // The other certificates are off in both, so that this one is what differs.
   with.fcp_ball_certificate = without.fcp_ball_certificate = false;
   with.fcp_parallelepiped_certificate = without.fcp_parallelepiped_certificate = false;
@@ -554,7 +556,7 @@ TEST_F(CommonPlaneRandom, EdgeCertificateGivesTheRoundsAnswer) {
       EXPECT_LE(bf.gap, on.gap + 1e-12 * scale) << "certified but not the best plane, seed " << seed;
     }
     std::printf(
-        "edge certificate at %g m: %d of %d warm pairs settled without a round (%d overlapping "
+        "swept-ball certificate at %g m: %d of %d warm pairs settled without a round (%d overlapping "
         "edge-edge warm starts)\n",
         origin, fired, count, edge_edge_overlapping);
     if (origin < 1.0) {
@@ -567,18 +569,18 @@ TEST_F(CommonPlaneRandom, EdgeCertificateGivesTheRoundsAnswer) {
 }
 
 // The swept-ball certificate on nearly aligned pairs of PS1, PS2, random hulls and affine images.
-TEST_F(CommonPlaneRandom, EdgeCertificateOnNearlyAlignedBodies) {
+TEST_F(CommonPlaneRandom, SweptBallCertificateOnNearlyAlignedBodies) {
   const int count = 400;
   CommonPlaneSettings with, without;
-  without.fcp_edge_certificate = false;
+  without.fcp_swept_ball_certificate = false;
   const AlignedCounts n = check_nearly_aligned(
       count, 16000,
       [&](SplitMix64& rng) {
         return rng.uniform() < 0.5 ? (*paper_)[rng.uniform() < 0.5 ? 0 : 1] : random_shape(rng, *paper_);
       },
       with, without);
-  std::printf("edge certificate, nearly aligned bodies: %d of %d overlapping pairs settled by it\n", n.fired,
-              n.overlapping);
+  std::printf("swept-ball certificate, nearly aligned bodies: %d of %d overlapping pairs settled by it\n",
+              n.fired, n.overlapping);
   EXPECT_GT(n.overlapping, count / 2);
 }
 
