@@ -523,7 +523,8 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateOnNearlyAlignedBoxes) {
 // of the paper shapes and PS1 and PS2 themselves at resting overlaps one small step after the previous
 // plane. Where it fires the plane must be the brute force's optimum. It must settle most of the
 // overlapping pairs whose warm start is an edge-edge plane (those the ball certificate cannot), at the
-// origin and 0.52 m from it, and never 1 km from the origin, where the rounding of the coordinates
+// origin and 0.52 m from it; 5.2 m away, where its rounding budget nears the slack, only the answer is
+// checked; and it must never fire 1 km from the origin, where the rounding of the coordinates
 // exceeds the half tie tolerance it has to stay within.
 TEST_F(CommonPlaneRandom, SweptBallCertificateGivesTheRoundsAnswer) {
   const int count = 500;
@@ -532,7 +533,7 @@ TEST_F(CommonPlaneRandom, SweptBallCertificateGivesTheRoundsAnswer) {
   // The other certificates are off in both, so that this one is what differs.
   with.fcp_ball_certificate = without.fcp_ball_certificate = false;
   with.fcp_parallelepiped_certificate = without.fcp_parallelepiped_certificate = false;
-  for (const double origin : {0.0, 0.3, 1000.0}) {
+  for (const double origin : {0.0, 0.3, 3.0, 1000.0}) {
     int fired = 0, edge_edge_overlapping = 0;
     for (int k = 0; k < count; ++k) {
       const std::uint64_t seed = 15000 + k;
@@ -562,9 +563,9 @@ TEST_F(CommonPlaneRandom, SweptBallCertificateGivesTheRoundsAnswer) {
     if (origin < 1.0) {
       EXPECT_GT(edge_edge_overlapping, count / 10);
       EXPECT_GT(fired, edge_edge_overlapping / 2);
-    } else {
+    } else if (origin > 100.0) {
       EXPECT_EQ(fired, 0);
-    }
+    }  // at 5.2 m its budget is near the slack: only the answer is checked
   }
 }
 
@@ -582,6 +583,7 @@ TEST_F(CommonPlaneRandom, SweptBallCertificateOnNearlyAlignedBodies) {
   std::printf("swept-ball certificate, nearly aligned bodies: %d of %d overlapping pairs settled by it\n",
               n.fired, n.overlapping);
   EXPECT_GT(n.overlapping, count / 2);
+  EXPECT_GT(n.fired, 0);
 }
 
 // apart_along is common_plane_gap's sign, and its value when apart, bit for bit: random pairs and
