@@ -225,13 +225,8 @@ def read_runs(results, runs):
     return finished, spent
 
 
-def finished_runs(results, runs):
-    """The finished runs among `runs` (read_runs), run -> processor seconds."""
-    return read_runs(results, runs)[0]
-
-
 def runs_with_results(results, finished, archives=False):
-    """The finished runs (finished_runs) that also have a mass.csv (left out of the estimate), as a dict
+    """The finished runs (read_runs) that also have a mass.csv (left out of the estimate), as a dict
     of the same kind. An interrupted or failed run still has its work ahead of it. With `archives`, an
     archived run (polydem-post archive: archive.json and hopper_mass.csv in place of the frames and
     mass.csv) counts too: status.py and --results read archive trees, where every run is one. Snakemake
@@ -246,14 +241,14 @@ def runs_with_results(results, finished, archives=False):
 
 
 def measured_seconds(finished):
-    """Processor seconds the finished runs (finished_runs) took, read from their run.json (the last row
+    """Processor seconds the finished runs (read_runs) took, read from their run.json (the last row
     of its frame timeline), and how many runs that is; runs without a timeline are skipped."""
     seconds = [cpu for cpu in finished.values() if cpu is not None]
     return sum(seconds, 0.0), len(seconds)
 
 
 def measured_by_run(finished):
-    """(design, shape) -> processor seconds of each finished (finished_runs) approach-#2 run (run names
+    """(design, shape) -> processor seconds of each finished (read_runs) approach-#2 run (run names
     dN-SHAPE; the approach-#1 runs dN-SHAPE-cp1 are left out, their contact points cost differently)."""
     by_run = {}
     for run, cpu in finished.items():

@@ -67,7 +67,7 @@ with tempfile.TemporaryDirectory() as root:
                 "columns": ["time_s", "wall_s", "cpu_s"], "rows": [[0.0, 0.0, 0.0], [1.0, 99.0, cpu]]}}, f)
     os.makedirs(os.path.join(results, "d4-sphere"))
     seconds, count = estimate.measured_seconds(
-        estimate.finished_runs(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"]))
+        estimate.read_runs(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"])[0])
     if count != 2 or abs(seconds - 42.5) > 1e-12:
         failures.append("measured: %d runs, %.1f s; expected 2 runs, 42.5 s" % (count, seconds))
     # Runs with results (left out of the estimate): a mass.csv and a run.json that says finished; the
@@ -75,14 +75,14 @@ with tempfile.TemporaryDirectory() as root:
     for run in ("d1-sphere", "d2-sphere"):
         open(os.path.join(results, run, "mass.csv"), "w").close()
     with_results = list(estimate.runs_with_results(
-        results, estimate.finished_runs(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"])))
+        results, estimate.read_runs(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"])[0]))
     if with_results != ["d1-sphere"]:
         failures.append("runs with results: %s; expected d1-sphere only" % with_results)
     # An archived run (archive.json and hopper_mass.csv, no mass.csv) has its results for status.py and
     # --results, which read archive trees, but not for Snakemake, which would run it again.
     for name in ("archive.json", "hopper_mass.csv"):
         open(os.path.join(results, "d3-sphere", name), "w").close()
-    three = estimate.finished_runs(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"])
+    three = estimate.read_runs(results, ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere"])[0]
     archived = list(estimate.runs_with_results(results, three, archives=True))
     if archived != ["d1-sphere", "d3-sphere"]:
         failures.append("runs with results, archives counted: %s; expected d1-sphere, d3-sphere" % archived)
@@ -100,7 +100,7 @@ with tempfile.TemporaryDirectory() as root:
     with open(os.path.join(results, "d1-ps3-cp1", "run.json"), "w") as f:
         json.dump({"status": "finished", "frame_timeline": {"columns": ["cpu_s"], "rows": [[500.0]]}}, f)
     matrix = ["d1-sphere", "d2-sphere", "d3-sphere", "d4-sphere", "d1-ps3-cp1"]
-    by_run = estimate.measured_by_run(estimate.finished_runs(results, matrix))
+    by_run = estimate.measured_by_run(estimate.read_runs(results, matrix)[0])
     if by_run != {(1, "sphere"): 30.5, (3, "sphere"): 12.0}:
         failures.append("measured by run: %s; expected d1-sphere 30.5, d3-sphere 12.0 only" % by_run)
     # The design x shape fit: times that are a design's factor times a shape's are predicted exactly for
