@@ -407,8 +407,8 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateGivesTheRoundsAnswer) {
   const int count = 500;
   CommonPlaneSettings with, without;
   without.fcp_parallelepiped_certificate = false;
-  with.fcp_swept_ball_certificate = without.fcp_swept_ball_certificate =
-      false;  // the ball's may fire in both
+  // The swept ball's is off in both; the ball's may fire in both.
+  with.fcp_swept_ball_certificate = without.fcp_swept_ball_certificate = false;
   const PolyhedronShape& cube = (*paper_)[2];
   const PolyhedronShape& ps2 = (*paper_)[1];
   for (const double origin : {0.0, 0.3, 1000.0}) {
@@ -507,8 +507,8 @@ TEST_F(CommonPlaneRandom, ParallelepipedCertificateOnNearlyAlignedBoxes) {
   const int count = 400;
   CommonPlaneSettings with, without;
   without.fcp_parallelepiped_certificate = false;
-  with.fcp_swept_ball_certificate = without.fcp_swept_ball_certificate =
-      false;  // the ball's may fire in both
+  // The swept ball's is off in both; the ball's may fire in both.
+  with.fcp_swept_ball_certificate = without.fcp_swept_ball_certificate = false;
   const PolyhedronShape& cube = (*paper_)[2];
   const AlignedCounts n = check_nearly_aligned(
       count, 12000, [&](SplitMix64& rng) { return rng.uniform() < 0.5 ? cube : random_affine(cube, rng); },
